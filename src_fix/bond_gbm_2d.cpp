@@ -45,7 +45,7 @@ static constexpr int JOINT_CHUNK = 4096;
 
 BondGBM2D::BondGBM2D(LAMMPS *lmp) :
     Bond(lmp), open_flags(nullptr), break_flag(1), fix_state(nullptr), slot1(nullptr),
-    slot2(nullptr), maxcache(0), ncache(-1), max_bond_length(0.0)
+    slot2(nullptr), maxcache(0), ncache(-1), max_bond_length(0.0), fnormal_step(-1)
 {
   partial_flag = 1;
   writedata = 0;
@@ -716,6 +716,7 @@ void BondGBM2D::compute(int eflag, int vflag)
   const int nlocal = atom->nlocal;
   const int newton_bond = force->newton_bond;
   const double dt = update->setupflag ? 0.0 : update->dt;    // no increments during setup
+  double **fnormal = fix_state->normal_force();    // published for fix pore/network
 
   for (int n = 0; n < nbondlist; n++) {
     const int type = bondlist[n][2];
@@ -748,6 +749,7 @@ void BondGBM2D::compute(int eflag, int vflag)
     const double vy = v[b][1] - v[a][1] - (da * wa + db * wb) * ty;
 
     double fbx, fby;      // force on b (the force on a is its opposite)
+    double fnormal_ab;    // normal force, > 0 compressive (what single() returns as fforce r)
     double mcouple = 0;   // pure couple on b (bond moment), opposite on a
     double ebond = 0.0;
     int newtype = 0, mode = NO_FAILURE;
@@ -800,6 +802,7 @@ void BondGBM2D::compute(int eflag, int vflag)
       }
       fbx = fn * ex + fs * tx;
       fby = fn * ey + fs * ty;
+      fnormal_ab = fn;
 
     } else {    // smooth joint
       if (h[STATUS] == 0.0) {
@@ -855,11 +858,18 @@ void BondGBM2D::compute(int eflag, int vflag)
       }
       fbx = j.fn * fr.nx + j.fs * fr.tx;
       fby = j.fn * fr.ny + j.fs * fr.ty;
+      fnormal_ab = j.fn;
     }
 
     // store the history in every local copy (each keeps its own PARTNER entry)
-    if (ha) memcpy(ha + STATUS, h + STATUS, sizeof(double) * (NSTATE - STATUS));
-    if (hb) memcpy(hb + STATUS, h + STATUS, sizeof(double) * (NSTATE - STATUS));
+    if (ha) {
+      memcpy(ha + STATUS, h + STATUS, sizeof(double) * (NSTATE - STATUS));
+      fnormal[a][sa] = fnormal_ab;
+    }
+    if (hb) {
+      memcpy(hb + STATUS, h + STATUS, sizeof(double) * (NSTATE - STATUS));
+      fnormal[b][sb] = fnormal_ab;
+    }
     if (newtype)
       mark_broken(n, a, b, sa, sb, newtype, mode, x[a][0] + da * ex, x[a][1] + da * ey, angle,
                   sig_break, tau_break);
@@ -878,6 +888,7 @@ void BondGBM2D::compute(int eflag, int vflag)
     }
     if (evflag) ev_tally_xyz(a, b, nlocal, newton_bond, ebond, -fbx, -fby, 0.0, -dx, -dy, 0.0);
   }
+  fnormal_step = update->ntimestep;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -960,6 +971,17 @@ void *BondGBM2D::extract(const char *str, int &dim)
   if (strcmp(str, "fracnet_open_types") == 0) {
     dim = 1;
     return (void *) open_flags;
+  }
+  // fast path for fix pore/network (docs/bonds.md "Contract with fix pore/network"): the
+  // normal force of every bond slot of every local atom, as applied by the last compute(),
+  // and the timestep of that compute()
+  if (strcmp(str, "fracnet_normal_force") == 0) {
+    dim = 2;
+    return fix_state ? (void *) fix_state->normal_force() : nullptr;
+  }
+  if (strcmp(str, "fracnet_normal_force_step") == 0) {
+    dim = 0;
+    return (void *) &fnormal_step;
   }
   return nullptr;
 }

@@ -95,6 +95,7 @@ class BondGBM2D : public Bond {
   int *slot1, *slot2;    // bond slot of the partner in each atom's list, per bondlist entry
   int maxcache, ncache;
   double max_bond_length;
+  bigint fnormal_step;    // timestep of the last compute(): normal forces published for it
 
   void allocate();
   void build_laws();

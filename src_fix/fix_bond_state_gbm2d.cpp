@@ -17,7 +17,7 @@ using namespace GBMState;
 /* ---------------------------------------------------------------------- */
 
 FixBondStateGBM2D::FixBondStateGBM2D(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), nmax(0), state_(nullptr), record_(nullptr)
+    Fix(lmp, narg, arg), nmax(0), state_(nullptr), record_(nullptr), fnormal_(nullptr)
 {
   if (narg != 3) error->all(FLERR, "Fix {} is internal to bond style gbm/2d: no arguments", style);
   if (!atom->molecular || atom->bond_per_atom <= 0)
@@ -41,6 +41,7 @@ FixBondStateGBM2D::~FixBondStateGBM2D()
   atom->delete_callback(id, Atom::RESTART);
   memory->destroy(state_);
   memory->destroy(record_);
+  memory->destroy(fnormal_);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -66,12 +67,14 @@ void FixBondStateGBM2D::zero(int i)
 {
   memset(state_[i], 0, sizeof(double) * nslot * NSTATE);
   memset(record_[i], 0, sizeof(double) * nslot * NBREAK);
+  memset(fnormal_[i], 0, sizeof(double) * nslot);
 }
 
 void FixBondStateGBM2D::grow_arrays(int nmax_new)
 {
   memory->grow(state_, nmax_new, nslot * NSTATE, "bond/state/gbm2d:state");
   memory->grow(record_, nmax_new, nslot * NBREAK, "bond/state/gbm2d:record");
+  memory->grow(fnormal_, nmax_new, nslot, "bond/state/gbm2d:fnormal");
   for (int i = nmax; i < nmax_new; i++) zero(i);
   nmax = nmax_new;
 }
@@ -80,6 +83,7 @@ void FixBondStateGBM2D::copy_arrays(int i, int j, int /*delflag*/)
 {
   memcpy(state_[j], state_[i], sizeof(double) * nslot * NSTATE);
   memcpy(record_[j], record_[i], sizeof(double) * nslot * NBREAK);
+  memcpy(fnormal_[j], fnormal_[i], sizeof(double) * nslot);
 }
 
 void FixBondStateGBM2D::set_arrays(int i)
@@ -140,5 +144,5 @@ int FixBondStateGBM2D::maxsize_restart()
 
 double FixBondStateGBM2D::memory_usage()
 {
-  return (double) nmax * nslot * (NSTATE + NBREAK) * sizeof(double);
+  return (double) nmax * nslot * (NSTATE + NBREAK + 1) * sizeof(double);
 }

@@ -8,6 +8,9 @@
    arrays travel with the atoms (exchange) and are written to restart files
    (per-atom restart data), so history survives migration and restarts.
    With newton_bond off both atoms of a bond hold identical copies.
+   A third, non-migrating array holds the normal force of each bond slot
+   computed by the last BondGBM2D::compute() (scratch: rewritten every
+   step, published to fix pore/network through Bond::extract()).
 ------------------------------------------------------------------------- */
 
 #ifdef FIX_CLASS
@@ -76,6 +79,8 @@ class FixBondStateGBM2D : public Fix {
   // contact state / break record of slot m of local atom i
   double *state(int i, int m) { return &state_[i][m * GBMState::NSTATE]; }
   double *record(int i, int m) { return &record_[i][m * GBMState::NBREAK]; }
+  // normal force (N/m, > 0 compressive) of slot m of local atom i in the last compute()
+  double **normal_force() { return fnormal_; }
   int slots() const { return nslot; }
 
  private:
@@ -83,6 +88,7 @@ class FixBondStateGBM2D : public Fix {
   int nmax;
   double **state_;
   double **record_;
+  double **fnormal_;
   void zero(int i);
 };
 

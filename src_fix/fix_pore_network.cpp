@@ -138,7 +138,8 @@ struct FixPoreNetwork::ChannelRecord {
 
 FixPoreNetwork::FixPoreNetwork(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), pslot(nullptr), ringtag(nullptr), cslot(nullptr), ffluid(nullptr),
-    pacc(nullptr), ring_idx(nullptr), chan_idx(nullptr), nmax_alloc(0), comm_mode(COMM_FULL),
+    pacc(nullptr), dvacc(nullptr), nmax_alloc(0), out_epoch(nullptr), first_chan(nullptr),
+    nchan_at(nullptr), epoch(0), flow_elapsed(0.0), comm_mode(COMM_FULL), ghosts_stale(1),
     open_types(nullptr), single_returns_force(0), callbacks(0)
 {
   // system requirements (issue 2): 2D bonded disks in SI units
@@ -211,8 +212,10 @@ FixPoreNetwork::~FixPoreNetwork()
   memory->destroy(cslot);
   memory->destroy(ffluid);
   memory->destroy(pacc);
-  memory->destroy(ring_idx);
-  memory->destroy(chan_idx);
+  memory->destroy(dvacc);
+  memory->destroy(out_epoch);
+  memory->destroy(first_chan);
+  memory->destroy(nchan_at);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -255,6 +258,7 @@ void FixPoreNetwork::parse_args(int narg, char **arg)
   forces_flag = 1;
   vd_floor = 1.0e-3;
   max_substeps = 1000000;
+  bond_force = BOND_FORCE_AUTO;
 
   auto number = [&](int iarg, const char *kw) {
     if (iarg >= narg) arg_error(fmt::format("keyword {} is missing a value", kw));
@@ -365,6 +369,15 @@ void FixPoreNetwork::parse_args(int narg, char **arg)
       iarg += 2;
     } else if (kw == "vd_floor") {
       vd_floor = positive(iarg + 1, "vd_floor", "pore area floor fraction");
+      iarg += 2;
+    } else if (kw == "bond_force") {
+      if (iarg + 1 >= narg) arg_error("keyword bond_force is missing a value");
+      if (strcmp(arg[iarg + 1], "auto") == 0)
+        bond_force = BOND_FORCE_AUTO;
+      else if (strcmp(arg[iarg + 1], "single") == 0)
+        bond_force = BOND_FORCE_SINGLE;
+      else
+        arg_error(fmt::format("bond_force must be auto or single, got '{}'", arg[iarg + 1]));
       iarg += 2;
     } else if (kw == "max_substeps") {
       const double v = positive(iarg + 1, "max_substeps", "max_substeps");
@@ -928,7 +941,7 @@ void FixPoreNetwork::read_network()
   wr = wg[1];
   wc = wg[2];
   comm_forward = 3 * wp;
-  comm_reverse = std::max(3 * wp, 2);
+  comm_reverse = std::max(3 * wp, 2);    // pacc; dvacc needs wp, forces 2
   maxexchange = wp * NPF + wr + wc * NCF + 2;
 
   allocate_slots(pores, channels);
@@ -1024,11 +1037,14 @@ void FixPoreNetwork::build_lists()
     error->all(FLERR, "Fix pore/network: {} atoms were lost (unstable dynamics, or atoms left "
                       "a non-periodic box): the pore network needs every ring atom",
                atom->natoms - nall);
+  sync_all_outputs();    // the atoms that did not move still have their rows of the old plan
   const tagint *tag = atom->tag;
-  pore_i.clear();
-  pore_s.clear();
-  chan_i.clear();
-  chan_s.clear();
+  chan_plan.clear();
+  flow_plan.clear();
+  shear_plan.clear();
+  pore_plan.clear();
+  ring_local.clear();
+  ghosts_stale = 1;    // borders() made new ghosts: their pore slots are not filled yet
 
   auto find = [&](int i, double t, const char *what, double id) {
     const tagint tg = (tagint) t;
@@ -1047,23 +1063,84 @@ void FixPoreNetwork::build_lists()
     for (int s = 0; s < wp; s++) {
       const double *p = &pslot[i][s * NPF];
       if (p[P_ID] <= 0.0) continue;
-      pore_i.push_back(i);
-      pore_s.push_back(s);
       const int off = (int) p[P_RINGOFF], n = (int) p[P_RINGLEN];
-      for (int k = 0; k < n; k++)
-        ring_idx[i][off + k] = find(i, ringtag[i][off + k], "pore", p[P_ID]);
+      pore_plan.push_back({i, s, (int) ring_local.size(), n});
+      for (int k = 0; k < n; k++) ring_local.push_back(find(i, ringtag[i][off + k], "pore", p[P_ID]));
     }
+    first_chan[i] = (int) chan_plan.size();
     for (int s = 0; s < wc; s++) {
       const double *c = &cslot[i][s * NCF];
       if (c[C_ID] <= 0.0) continue;
-      chan_i.push_back(i);
-      chan_s.push_back(s);
-      const double partner = ((tagint) c[C_TAGI] == tag[i]) ? c[C_TAGJ] : c[C_TAGI];
-      chan_idx[i][3 * s] = find(i, partner, "channel", c[C_ID]);
-      chan_idx[i][3 * s + 1] = c[C_PL] > 0 ? find(i, c[C_ANCL], "channel", c[C_ID]) : -1;
-      chan_idx[i][3 * s + 2] = c[C_PR] > 0 ? find(i, c[C_ANCR], "channel", c[C_ID]) : -1;
+      ChannelPlan q;
+      const bool owner_is_i = (tagint) c[C_TAGI] == tag[i];
+      q.i = i;
+      q.j = find(i, owner_is_i ? c[C_TAGJ] : c[C_TAGI], "channel", c[C_ID]);
+      q.s = s;
+      q.bond = -1;
+      const int al = c[C_PL] > 0 ? find(i, c[C_ANCL], "channel", c[C_ID]) : -1;
+      const int ar = c[C_PR] > 0 ? find(i, c[C_ANCR], "channel", c[C_ID]) : -1;
+      q.al = al < 0 ? -1 : al * wp + (int) c[C_SLOTL];
+      q.ar = ar < 0 ? -1 : ar * wp + (int) c[C_SLOTR];
+      q.flip = owner_is_i ? 0 : 1;
+      q.state = (int) c[C_STATE];
+      q.flow = -1;
+      if (q.al >= 0 && q.ar >= 0) {
+        q.flow = (int) flow_plan.size();
+        flow_plan.push_back({q.al * NPF, q.ar * NPF, q.al, q.ar, 0.0, 0.0});
+        shear_plan.push_back({0.0, 0.0, 0.0, q.i, q.j});
+      }
+      chan_plan.push_back(q);
     }
+    nchan_at[i] = (int) chan_plan.size() - first_chan[i];
   }
+  chan_out.resize(NOUT * chan_plan.size());
+  if (arc_dir.size() < 2 * ring_local.size()) arc_dir.resize(2 * ring_local.size());
+  int longest = 0;
+  for (const auto &q : pore_plan) longest = std::max(longest, q.n);
+  const size_t nbuf = std::max(ANGLE_CHUNK, longest);
+  if (visit_cross.size() < nbuf) {
+    visit_cross.resize(nbuf);
+    visit_dot.resize(nbuf);
+    visit_theta.resize(nbuf);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   write the outputs of the last update of local atom i's channels into its slots (see the
+   header: they migrate and go to restart files from there)
+------------------------------------------------------------------------- */
+
+void FixPoreNetwork::sync_outputs(int i)
+{
+  if (out_epoch[i] == epoch) return;
+  out_epoch[i] = epoch;
+  if (i >= atom->nlocal) return;
+  const int k0 = first_chan[i], k1 = k0 + nchan_at[i];
+  for (int k = k0; k < k1; k++) {
+    const ChannelPlan &q = chan_plan[k];
+    if (q.i != i) continue;    // not a row of this atom (cannot happen: rows are per atom)
+    double *c = &cslot[i][q.s * NCF];
+    const double *o = &chan_out[NOUT * k];
+    c[C_APER] = o[O_APER];
+    c[C_LEN] = o[O_LEN];
+    c[C_FORCE] = o[O_FORCE];
+    c[C_XM] = o[O_XM];
+    c[C_YM] = o[O_YM];
+    c[C_COND] = q.flow >= 0 ? flow_plan[q.flow].cond : 0.0;
+    c[C_FLOW] = (q.flow >= 0 && flow_elapsed > 0.0) ? flow_plan[q.flow].vol / flow_elapsed : 0.0;
+  }
+}
+
+void FixPoreNetwork::sync_all_outputs()
+{
+  for (int i = 0; i < atom->nlocal; i++) sync_outputs(i);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixPoreNetwork::post_run()
+{
+  sync_all_outputs();    // commands between runs (write_data, delete_atoms, ...) see them
 }
 
 /* ---------------------------------------------------------------------- */
@@ -1082,8 +1159,8 @@ void FixPoreNetwork::setup(int vflag)
   if (!initialized) {
     // first run: channel states at the start, geometry and forces of the initial pressures
     geometry();
-    for (size_t k = 0; k < pore_i.size(); k++) {
-      double *p = &pslot[pore_i[k]][pore_s[k] * NPF];
+    for (const auto &q : pore_plan) {
+      double *p = &pslot[q.i][q.s * NPF];
       p[P_VDPREV] = p[P_VD];
     }
     fluid_forces();
@@ -1114,31 +1191,62 @@ void FixPoreNetwork::post_force(int /*vflag*/)
 }
 
 /* ----------------------------------------------------------------------
-   true if local atom i has an intact bond to local/ghost atom j (bond contract of TEAM.md)
+   true if the owner of channel q has an intact bond to its partner (bond contract of
+   TEAM.md); type = its bond type, q.bond = its slot in the owner's bond list (cached: bond
+   lists change only when a bond style deletes bonds)
 ------------------------------------------------------------------------- */
 
-bool FixPoreNetwork::intact_bond(int i, int j, int &type) const
+inline bool FixPoreNetwork::intact_bond(ChannelPlan &q, int &type) const
 {
-  const tagint tj = atom->tag[j];
-  const int nb = atom->num_bond[i];
-  for (int m = 0; m < nb; m++)
-    if (atom->bond_atom[i][m] == tj) {
-      type = atom->bond_type[i][m];
-      if (type <= 0) return false;
-      if (open_types && open_types[type]) return false;
-      return true;
+  const tagint tj = atom->tag[q.j];
+  const int nb = atom->num_bond[q.i];
+  const tagint *partners = atom->bond_atom[q.i];
+  int m = q.bond;
+  if (m < 0 || m >= nb || partners[m] != tj) {
+    for (m = 0; m < nb && partners[m] != tj; m++) continue;
+    if (m == nb) {
+      q.bond = -1;
+      type = 0;
+      return false;
     }
-  type = 0;
-  return false;
+    q.bond = m;
+  }
+  type = atom->bond_type[q.i][m];
+  if (type <= 0) return false;
+  if (open_types && open_types[type]) return false;
+  return true;
 }
 
-void FixPoreNetwork::zero_pacc(int ncol)
+/* ----------------------------------------------------------------------
+   zero the ncol accumulators of every owned pore slot and of every ghost atom (those are
+   reverse communicated); the other local rows are never read
+------------------------------------------------------------------------- */
+
+template <int NCOL> void FixPoreNetwork::zero_accumulators(double **acc)
 {
-  const int nall = atom->nlocal + atom->nghost;
-  for (int i = 0; i < nall; i++)
-    for (int s = 0; s < wp; s++)
-      for (int c = 0; c < ncol; c++) pacc[i][3 * s + c] = 0.0;
+  const int nlocal = atom->nlocal, nghost = atom->nghost;
+  if (nghost) memset(acc[nlocal], 0, sizeof(double) * NCOL * wp * nghost);
+  double *a = acc[0];
+  for (const auto &q : pore_plan) {
+    double *row = &a[(q.i * wp + q.s) * NCOL];
+    for (int c = 0; c < NCOL; c++) row[c] = 0.0;
+  }
 }
+
+namespace {
+
+// the pore-side angle of every ring visit (Eq. 13): a plain loop over contiguous arrays that
+// the compiler vectorises; on x86-64 it is built for AVX2 and for the baseline and the loader
+// picks one (no FMA, so both give the same bits)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void pore_side_angles(int n, const double *cross, const double *dot, double *theta)
+{
+  for (int k = 0; k < n; k++) theta[k] = PFL::pore_side_angle_cd(cross[k], dot[k]);
+}
+
+}    // namespace
 
 /* ----------------------------------------------------------------------
    geometry of the current configuration: channel states, apertures (Eq. 8-11),
@@ -1149,90 +1257,150 @@ void FixPoreNetwork::geometry()
 {
   double **x = atom->x;
   const double *radius = atom->radius;
-  const tagint *tag = atom->tag;
+
+  // Normal forces of intact bonds: published by the bond style for the step of its last
+  // compute() (gbm/2d: the force it applied, docs/bonds.md), else Bond::single().
+  double **fnormal = nullptr;
+  if (bond_force == BOND_FORCE_AUTO && force->bond) {
+    int dim = -1, dim_step = -1;
+    auto *fn = static_cast<double **>(force->bond->extract("fracnet_normal_force", dim));
+    auto *step = static_cast<bigint *>(force->bond->extract("fracnet_normal_force_step", dim_step));
+    if (fn && dim == 2 && step && dim_step == 0 && *step == update->ntimestep) fnormal = fn;
+  }
 
   // accumulators per pore slot: broken channels, sum of conductances, same for intact ones
-  zero_pacc(3);
-  for (size_t k = 0; k < chan_i.size(); k++) {
-    const int i = chan_i[k], s = chan_s[k];
-    double *c = &cslot[i][s * NCF];
-    const int j = chan_idx[i][3 * s];
+  zero_accumulators<3>(pacc);
+  double *acc0 = pacc[0];
+  double *out = chan_out.data();
+  const int nchan = (int) chan_plan.size();
+  for (int k = 0; k < nchan; k++) {
+    ChannelPlan &q = chan_plan[k];
     // file orientation: pore_left lies on the left of atom_i -> atom_j
-    const bool anchor_is_i = (tagint) c[C_TAGI] == tag[i];
-    const int ii = anchor_is_i ? i : j, jj = anchor_is_i ? j : i;
-    const double dx = x[jj][0] - x[ii][0], dy = x[jj][1] - x[ii][1];
+    const int ii = q.flip ? q.j : q.i, jj = q.flip ? q.i : q.j;
+    const double *xi = x[ii], *xj = x[jj];
+    const double dx = xj[0] - xi[0], dy = xj[1] - xi[1];
     const double d = std::sqrt(dx * dx + dy * dy);
 
-    int type = 0;
-    const bool intact = intact_bond(i, j, type);
-    int state = (int) c[C_STATE];
-    if (state == UNDETERMINED) state = intact ? INTACT : UNBONDED;
-    else if (state == INTACT && !intact) state = BROKEN;    // permanent
+    // broken and unbonded are permanent: only undetermined and intact channels look at bonds
+    int state = q.state, type = 0;
+    if (state == UNDETERMINED) state = intact_bond(q, type) ? INTACT : UNBONDED;
+    else if (state == INTACT && !intact_bond(q, type)) state = BROKEN;
+    if (state != q.state) {
+      q.state = state;
+      cslot[q.i][q.s * NCF + C_STATE] = state;    // persistent state: written at once
+    }
 
     double F = 0.0, a;
     if (state == INTACT) {
-      double fforce = 0.0;
-      force->bond->single(type, d * d, i, j, fforce);
-      F = single_returns_force ? fforce : fforce * d;    // > 0 compressive
-      a = PFL::aperture_intact(F, a0, f0);               // Eq. 8-9
+      if (fnormal) {
+        F = fnormal[q.i][q.bond];
+      } else {
+        double fforce = 0.0;
+        force->bond->single(type, d * d, q.i, q.j, fforce);
+        F = single_returns_force ? fforce : fforce * d;    // > 0 compressive
+      }
+      a = PFL::aperture_intact(F, a0, f0);    // Eq. 8-9
     } else {
       const double w = PFL::surface_gap(d, radius[ii], radius[jj]);    // Eq. 11
-      a = PFL::aperture_open(w, ac0, lambda);                            // Eq. 10
+      a = PFL::aperture_open(w, ac0, lambda);                          // Eq. 10
     }
-    const bool sealed = c[C_PL] <= 0.0 || c[C_PR] <= 0.0;    // channels to the outside
-    const double cond = sealed ? 0.0 : PFL::conductance(a, mu, d);
-    c[C_STATE] = state;
-    c[C_FLOW] = 0.0;
-    c[C_APER] = a;
-    c[C_LEN] = d;
-    c[C_FORCE] = F;
-    c[C_COND] = cond;
-    c[C_XM] = 0.5 * (x[ii][0] + x[jj][0]);
-    c[C_YM] = 0.5 * (x[ii][1] + x[jj][1]);
+    // sealed channels (to the outside) do not conduct
+    const double cond = q.flow >= 0 ? PFL::conductance(a, mu, d) : 0.0;
+    double *o = &out[NOUT * k];
+    o[O_APER] = a;
+    o[O_LEN] = d;
+    o[O_FORCE] = F;
+    o[O_XM] = 0.5 * (xi[0] + xj[0]);
+    o[O_YM] = 0.5 * (xi[1] + xj[1]);
 
-    for (int side = 0; side < 2; side++) {
-      const int anc = chan_idx[i][3 * s + 1 + side];
-      if (anc < 0) continue;
-      double *acc = &pacc[anc][3 * (int) c[side == 0 ? C_SLOTL : C_SLOTR]];
-      if (state == BROKEN) acc[0] += 1.0;
+    const double broken = state == BROKEN ? 1.0 : 0.0;
+    const double cond_intact = state == INTACT ? cond : 0.0;
+    if (q.al >= 0) {
+      double *acc = &acc0[3 * q.al];
+      acc[0] += broken;
       acc[1] += cond;
-      if (state == INTACT) acc[2] += cond;
+      acc[2] += cond_intact;
+    }
+    if (q.ar >= 0) {
+      double *acc = &acc0[3 * q.ar];
+      acc[0] += broken;
+      acc[1] += cond;
+      acc[2] += cond_intact;
+    }
+    if (q.flow >= 0) {
+      FlowPlan &fl = flow_plan[q.flow];
+      fl.cond = cond;
+      fl.vol = 0.0;
+      ShearPlan &sh = shear_plan[q.flow];
+      sh.aper = a;
+      // unit normal from the left pore to the right pore: i -> j turned clockwise
+      sh.tx = dy / d;
+      sh.ty = -dx / d;
     }
   }
+  epoch++;    // the slots' channel outputs are now those of the previous update
+  flow_elapsed = 0.0;
   comm_mode = COMM_ACC3;
   comm->reverse_comm(this, 3 * wp);
 
+  // Eq. 13 over chunks of pores: walks (shoelace, angle arguments, arc directions), the
+  // angles of the chunk (a vectorised loop over cache-resident buffers), sectors and areas
   double dtmin[2] = {INFINITY, INFINITY};
   std::fill(vdsum.begin(), vdsum.end(), 0.0);
-  for (size_t k = 0; k < pore_i.size(); k++) {
-    const int i = pore_i[k], s = pore_s[k];
-    double *p = &pslot[i][s * NPF];
-    const int off = (int) p[P_RINGOFF], n = (int) p[P_RINGLEN];
-    const int *idx = &ring_idx[i][off];
-    double cx = 0.0, cy = 0.0, rmin = INFINITY;
-    for (int m = 0; m < n; m++) {
-      cx += x[idx[m]][0];
-      cy += x[idx[m]][1];
-      rmin = std::min(rmin, radius[idx[m]]);
+  const int npore = (int) pore_plan.size();
+  if ((int) chunk_area.size() < ANGLE_CHUNK) chunk_area.resize(ANGLE_CHUNK);
+  for (int first = 0; first < npore;) {
+    int last = first, nvis = 0;
+    while (last < npore && (last == first || nvis + pore_plan[last].n <= ANGLE_CHUNK) &&
+           last - first < ANGLE_CHUNK)
+      nvis += pore_plan[last++].n;
+    const int base = pore_plan[first].ring;
+    for (int m = first; m < last; m++) {
+      const PorePlan &q = pore_plan[m];
+      const int *idx = &ring_local[q.ring];
+      const int off = q.ring - base;
+      chunk_area[m - first] = PFL::pore_walk(
+          q.n,
+          [&](int v, double &xv, double &yv, double &rv) {
+            xv = x[idx[v]][0];
+            yv = x[idx[v]][1];
+            rv = radius[idx[v]];
+          },
+          &visit_cross[off], &visit_dot[off], &arc_dir[2 * q.ring]);
     }
-    const double area = PFL::pore_area(n, [&](int m, double &xm, double &ym, double &rm) {
-      xm = x[idx[m]][0];
-      ym = x[idx[m]][1];
-      rm = radius[idx[m]];
-    });
-    const double *acc = &pacc[i][3 * s];
-    const int ncrack = (int) std::lround(acc[0]);
-    // Eq. 13, floored so that a crushed pore never reaches zero or negative area
-    const double vd = std::max(area * PFL::expansion_factor(mexp, ncrack), vd_floor * rmin * rmin);
-    p[P_VD] = vd;
-    p[P_NCRACK] = ncrack;
-    p[P_CX] = cx / n;
-    p[P_CY] = cy / n;
-    if (p[P_FIX] < 0.0) {
-      if (acc[1] > 0.0) dtmin[0] = std::min(dtmin[0], PFL::critical_dt_pore(vd, kf, acc[1]));
-      if (acc[2] > 0.0) dtmin[1] = std::min(dtmin[1], PFL::critical_dt_pore(vd, kf, acc[2]));
+    pore_side_angles(nvis, visit_cross.data(), visit_dot.data(), visit_theta.data());
+
+    for (int m = first; m < last; m++) {
+      const PorePlan &q = pore_plan[m];
+      double *p = &pslot[q.i][q.s * NPF];
+      const int n = q.n;
+      const int *idx = &ring_local[q.ring];
+      const double *theta = &visit_theta[q.ring - base];
+      double cx = 0.0, cy = 0.0, rmin = INFINITY, sectors = 0.0;
+      for (int v = 0; v < n; v++) {
+        const int a = idx[v];
+        cx += x[a][0];
+        cy += x[a][1];
+        rmin = std::min(rmin, radius[a]);
+        sectors += 0.5 * theta[v] * radius[a] * radius[a];
+      }
+      const double area = n < 3 ? 0.0 : 0.5 * chunk_area[m - first] - sectors;    // S_p - S_o
+      const double *acc = &acc0[3 * (q.i * wp + q.s)];
+      const int ncrack = (int) (acc[0] + 0.5);    // a count, >= 0
+      // Eq. 13, floored so that a crushed pore never reaches zero or negative area
+      const double vd =
+          std::max(area * PFL::expansion_factor(mexp, ncrack), vd_floor * rmin * rmin);
+      p[P_VD] = vd;
+      p[P_NCRACK] = ncrack;
+      p[P_CX] = cx / n;
+      p[P_CY] = cy / n;
+      if (p[P_FIX] < 0.0) {
+        if (acc[1] > 0.0) dtmin[0] = std::min(dtmin[0], PFL::critical_dt_pore(vd, kf, acc[1]));
+        if (acc[2] > 0.0) dtmin[1] = std::min(dtmin[1], PFL::critical_dt_pore(vd, kf, acc[2]));
+      }
+      if (p[P_INJ] >= 0.0) vdsum[(int) p[P_INJ]] += vd;
     }
-    if (p[P_INJ] >= 0.0) vdsum[(int) p[P_INJ]] += vd;
+    first = last;
   }
   dt_local[0] = dtmin[0];
   dt_local[1] = dtmin[1];
@@ -1275,8 +1443,12 @@ void FixPoreNetwork::fluid_update()
   nsub_last = k;
   dt_used = dts;
 
-  comm_mode = COMM_FULL;    // P, Vd and the fixed flag for the limiter
+  // the areas (and after reneighbouring the fixed flags and pressures) of the ghost pores;
+  // between updates the ghosts keep the pressures of the last fluid_forces()
+  comm_mode = ghosts_stale ? COMM_FULL : COMM_VD;
   comm->forward_comm(this, 3 * wp);
+  ghosts_stale = 0;
+
   for (long sub = 0; sub < k; sub++) {
     if (sub > 0) {
       comm_mode = COMM_PRESS;
@@ -1284,8 +1456,9 @@ void FixPoreNetwork::fluid_update()
     }
     substep(dts, sub == k - 1 ? elapsed : 0.0, (int) k);
   }
+  flow_elapsed = elapsed;    // mean flow rates: vol / elapsed (sync_outputs)
   fluid_time += elapsed;
-  fluid_forces();
+  fluid_forces(true);
   stats_stale = 1;
 }
 
@@ -1296,34 +1469,39 @@ void FixPoreNetwork::fluid_update()
 void FixPoreNetwork::substep(double dts, double last, int nsub)
 {
   // last > 0 on the last substep of an update: the fluid time of the whole update
-  zero_pacc(1);
-  for (size_t m = 0; m < chan_i.size(); m++) {
-    const int i = chan_i[m], s = chan_s[m];
-    double *c = &cslot[i][s * NCF];
-    if (c[C_COND] <= 0.0) continue;
-    const int al = chan_idx[i][3 * s + 1], ar = chan_idx[i][3 * s + 2];
-    const double *pl = &pslot[al][(int) c[C_SLOTL] * NPF];
-    const double *pr = &pslot[ar][(int) c[C_SLOTR] * NPF];
+  zero_accumulators<1>(dvacc);
+  const double *ps = pslot[0];
+  double *dv = dvacc[0];
+  const bool limited = scheme == LIMITED;
+  for (auto &fl : flow_plan) {
+    const double *pl = &ps[fl.pl], *pr = &ps[fl.pr];
     const double dP = pl[P_PRESS] - pr[P_PRESS];
-    double dV = c[C_COND] * dP * dts;    // Eq. 5: volume moved left -> right
-    if (scheme == LIMITED) {
-      const double vl = pl[P_FIX] >= 0.0 ? INFINITY : pl[P_VD];
-      const double vr = pr[P_FIX] >= 0.0 ? INFINITY : pr[P_VD];
-      dV = PFL::limited_volume_increment(
-          dV, PFL::ultimate_volume_increment(alpha, vl, vr, pl[P_PRESS], pr[P_PRESS], kf));
+    double dV = fl.cond * dP * dts;    // Eq. 5: volume moved left -> right
+    if (limited) {
+      // Eq. 20-24 (ultimate_volume_increment() with the same rounding); a fixed-pressure pore
+      // is a reservoir (infinite volume); between two of them the flow is not limited
+      const bool fix_l = pl[P_FIX] >= 0.0, fix_r = pr[P_FIX] >= 0.0;
+      if (!(fix_l && fix_r)) {
+        double dvu;
+        if (fix_l)
+          dvu = alpha * pr[P_VD] * std::fabs(dP) / kf;
+        else if (fix_r)
+          dvu = alpha * pl[P_VD] * std::fabs(dP) / kf;
+        else
+          dvu = alpha * pl[P_VD] * pr[P_VD] * std::fabs(dP) / (kf * (pl[P_VD] + pr[P_VD]));
+        dV = PFL::limited_volume_increment(dV, dvu);
+      }
     }
-    c[C_FLOW] += dV;
-    if (last > 0.0) c[C_FLOW] /= last;    // mean flow rate over the update
-    pacc[al][3 * (int) c[C_SLOTL]] -= dV;
-    pacc[ar][3 * (int) c[C_SLOTR]] += dV;
+    fl.vol += dV;
+    dv[fl.al] -= dV;
+    dv[fl.ar] += dV;
   }
   comm_mode = COMM_ACC1;
   comm->reverse_comm(this, wp);
 
-  for (size_t m = 0; m < pore_i.size(); m++) {
-    const int i = pore_i[m], s = pore_s[m];
-    double *p = &pslot[i][s * NPF];
-    double dV = pacc[i][3 * s];
+  for (const auto &q : pore_plan) {
+    double *p = &pslot[q.i][q.s * NPF];
+    double dV = dv[q.i * wp + q.s];
     if (p[P_FIX] >= 0.0) {    // fixed pressure: the exchanged volume leaves the network
       loc_outflow += dV;
       loc_pset[(int) p[P_FIX]] += dV;
@@ -1347,59 +1525,63 @@ void FixPoreNetwork::substep(double dts, double last, int nsub)
     loc_stored += vd * dP / kf;
     if (last > 0.0) p[P_VDPREV] = p[P_VD];
   }
+  // the last substep also starts the fluid forces: the pressure on the ring arcs
+  if (last > 0.0) {
+    const int nall = atom->nlocal + atom->nghost;
+    if (nall) memset(ffluid[0], 0, sizeof(double) * 2 * nall);
+    for (const auto &q : pore_plan) add_arc_forces(q);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   pressure of pore q on the pore-side arcs of its ring particles (Eq. 14 context):
+   arc_pressure_force() F = P R (u_hat - v_hat) turned clockwise, directions from geometry()
+------------------------------------------------------------------------- */
+
+inline void FixPoreNetwork::add_arc_forces(const PorePlan &q)
+{
+  const double P = pslot[q.i][q.s * NPF + P_PRESS];
+  if (P == 0.0) return;
+  const double *radius = atom->radius;
+  const int *idx = &ring_local[q.ring];
+  const double *arc = &arc_dir[2 * q.ring];
+  for (int m = 0; m < q.n; m++) {
+    const int a = idx[m];
+    const double pr = P * radius[a];
+    ffluid[a][0] += pr * arc[2 * m];
+    ffluid[a][1] += pr * arc[2 * m + 1];
+  }
 }
 
 /* ----------------------------------------------------------------------
    per-atom fluid force from the current pressures: pressure on the pore-side arcs of
    every ring particle, viscous shear f_s = a dP / 2 on both particles of a channel
+   (directions from the last geometry(): the particles have not moved since)
 ------------------------------------------------------------------------- */
 
-void FixPoreNetwork::fluid_forces()
+void FixPoreNetwork::fluid_forces(bool arcs_done)
 {
   comm_mode = COMM_PRESS;
   comm->forward_comm(this, wp);
 
-  double **x = atom->x;
-  const double *radius = atom->radius;
-  const tagint *tag = atom->tag;
-  const int nall = atom->nlocal + atom->nghost;
-  for (int i = 0; i < nall; i++) ffluid[i][0] = ffluid[i][1] = 0.0;
-
-  for (size_t k = 0; k < pore_i.size(); k++) {
-    const int i = pore_i[k], s = pore_s[k];
-    const double *p = &pslot[i][s * NPF];
-    const double P = p[P_PRESS];
-    if (P == 0.0) continue;
-    const int off = (int) p[P_RINGOFF], n = (int) p[P_RINGLEN];
-    const int *idx = &ring_idx[i][off];
-    for (int m = 0; m < n; m++) {
-      const int a = idx[m], nx = idx[(m + 1) % n], pv = idx[(m + n - 1) % n];
-      double fx, fy;
-      PFL::arc_pressure_force(P, radius[a], x[nx][0] - x[a][0], x[nx][1] - x[a][1],
-                              x[pv][0] - x[a][0], x[pv][1] - x[a][1], fx, fy);
-      ffluid[a][0] += fx;
-      ffluid[a][1] += fy;
-    }
+  if (!arcs_done) {    // (a fluid update adds them in its last substep)
+    const int nall = atom->nlocal + atom->nghost;
+    if (nall) memset(ffluid[0], 0, sizeof(double) * 2 * nall);
+    for (const auto &q : pore_plan) add_arc_forces(q);
   }
 
-  for (size_t k = 0; k < chan_i.size(); k++) {
-    const int i = chan_i[k], s = chan_s[k];
-    const double *c = &cslot[i][s * NCF];
-    if (c[C_COND] <= 0.0) continue;
-    const int j = chan_idx[i][3 * s];
-    const double *pl = &pslot[chan_idx[i][3 * s + 1]][(int) c[C_SLOTL] * NPF];
-    const double *pr = &pslot[chan_idx[i][3 * s + 2]][(int) c[C_SLOTR] * NPF];
-    const bool anchor_is_i = (tagint) c[C_TAGI] == tag[i];
-    const int ii = anchor_is_i ? i : j, jj = anchor_is_i ? j : i;
-    const double dx = x[jj][0] - x[ii][0], dy = x[jj][1] - x[ii][1];
-    const double d = std::sqrt(dx * dx + dy * dy);
-    // unit normal from the left pore to the right pore: i -> j turned clockwise
+  const double *ps = pslot[0];
+  const int nflow = (int) flow_plan.size();
+  for (int c = 0; c < nflow; c++) {
+    const FlowPlan &fl = flow_plan[c];
+    const ShearPlan &sh = shear_plan[c];
     double fx, fy;
-    PFL::viscous_shear_force(c[C_APER], pl[P_PRESS] - pr[P_PRESS], dy / d, -dx / d, fx, fy);
-    ffluid[i][0] += fx;
-    ffluid[i][1] += fy;
-    ffluid[j][0] += fx;
-    ffluid[j][1] += fy;
+    const double dP = ps[fl.pl + P_PRESS] - ps[fl.pr + P_PRESS];
+    PFL::viscous_shear_force(sh.aper, dP, sh.tx, sh.ty, fx, fy);    // Eq. 14-15
+    ffluid[sh.i][0] += fx;
+    ffluid[sh.i][1] += fy;
+    ffluid[sh.j][0] += fx;
+    ffluid[sh.j][1] += fy;
   }
   comm_mode = COMM_FORCE;
   comm->reverse_comm(this, 2);
@@ -1414,14 +1596,14 @@ void FixPoreNetwork::statistics()
   if (!stats_stale) return;
   double loc_max[3] = {-INFINITY, -INFINITY, -INFINITY};
   double loc[7] = {0, 0, 0, 0, 0, 0, 0};
-  for (size_t k = 0; k < pore_i.size(); k++) {
-    const double P = pslot[pore_i[k]][pore_s[k] * NPF + P_PRESS];
+  for (const auto &q : pore_plan) {
+    const double P = pslot[q.i][q.s * NPF + P_PRESS];
     loc_max[0] = std::max(loc_max[0], P);
     loc[0] += P;
     loc[1] += 1.0;
   }
-  for (size_t k = 0; k < chan_i.size(); k++) {
-    const int state = (int) cslot[chan_i[k]][chan_s[k] * NCF + C_STATE];
+  for (const auto &q : chan_plan) {
+    const int state = q.state;
     if (state == BROKEN) loc[2] += 1.0;
     if (state == UNBONDED) loc[3] += 1.0;
   }
@@ -1535,8 +1717,9 @@ int FixPoreNetwork::count_local_channels() const
   return n;
 }
 
-void FixPoreNetwork::pack_local_channels(double **array) const
+void FixPoreNetwork::pack_local_channels(double **array)
 {
+  sync_all_outputs();
   int row = 0;
   for (int i = 0; i < atom->nlocal; i++)
     for (int s = 0; s < wc; s++) {
@@ -1568,12 +1751,19 @@ int FixPoreNetwork::pack_forward_comm(int n, int *list, double *buf, int /*pbc_f
   int m = 0;
   for (int k = 0; k < n; k++) {
     const double *p = pslot[list[k]];
-    for (int s = 0; s < wp; s++) {
-      buf[m++] = p[s * NPF + P_PRESS];
-      if (comm_mode == COMM_FULL) {
-        buf[m++] = p[s * NPF + P_VD];
-        buf[m++] = p[s * NPF + P_FIX];
-      }
+    switch (comm_mode) {
+      case COMM_FULL:    // P, Vd and the fixed flag (after reneighbouring)
+        for (int s = 0; s < wp; s++) {
+          buf[m++] = p[s * NPF + P_PRESS];
+          buf[m++] = p[s * NPF + P_VD];
+          buf[m++] = p[s * NPF + P_FIX];
+        }
+        break;
+      case COMM_VD:
+        for (int s = 0; s < wp; s++) buf[m++] = p[s * NPF + P_VD];
+        break;
+      default:    // COMM_PRESS
+        for (int s = 0; s < wp; s++) buf[m++] = p[s * NPF + P_PRESS];
     }
   }
   return m;
@@ -1584,12 +1774,19 @@ void FixPoreNetwork::unpack_forward_comm(int n, int first, double *buf)
   int m = 0;
   for (int i = first; i < first + n; i++) {
     double *p = pslot[i];
-    for (int s = 0; s < wp; s++) {
-      p[s * NPF + P_PRESS] = buf[m++];
-      if (comm_mode == COMM_FULL) {
-        p[s * NPF + P_VD] = buf[m++];
-        p[s * NPF + P_FIX] = buf[m++];
-      }
+    switch (comm_mode) {
+      case COMM_FULL:
+        for (int s = 0; s < wp; s++) {
+          p[s * NPF + P_PRESS] = buf[m++];
+          p[s * NPF + P_VD] = buf[m++];
+          p[s * NPF + P_FIX] = buf[m++];
+        }
+        break;
+      case COMM_VD:
+        for (int s = 0; s < wp; s++) p[s * NPF + P_VD] = buf[m++];
+        break;
+      default:
+        for (int s = 0; s < wp; s++) p[s * NPF + P_PRESS] = buf[m++];
     }
   }
 }
@@ -1601,10 +1798,10 @@ int FixPoreNetwork::pack_reverse_comm(int n, int first, double *buf)
     if (comm_mode == COMM_FORCE) {
       buf[m++] = ffluid[i][0];
       buf[m++] = ffluid[i][1];
+    } else if (comm_mode == COMM_ACC1) {
+      for (int s = 0; s < wp; s++) buf[m++] = dvacc[i][s];
     } else {
-      const int ncol = comm_mode == COMM_ACC3 ? 3 : 1;
-      for (int s = 0; s < wp; s++)
-        for (int c = 0; c < ncol; c++) buf[m++] = pacc[i][3 * s + c];
+      for (int c = 0; c < 3 * wp; c++) buf[m++] = pacc[i][c];
     }
   }
   return m;
@@ -1618,10 +1815,10 @@ void FixPoreNetwork::unpack_reverse_comm(int n, int *list, double *buf)
     if (comm_mode == COMM_FORCE) {
       ffluid[i][0] += buf[m++];
       ffluid[i][1] += buf[m++];
+    } else if (comm_mode == COMM_ACC1) {
+      for (int s = 0; s < wp; s++) dvacc[i][s] += buf[m++];
     } else {
-      const int ncol = comm_mode == COMM_ACC3 ? 3 : 1;
-      for (int s = 0; s < wp; s++)
-        for (int c = 0; c < ncol; c++) pacc[i][3 * s + c] += buf[m++];
+      for (int c = 0; c < 3 * wp; c++) pacc[i][c] += buf[m++];
     }
   }
 }
@@ -1637,14 +1834,24 @@ void FixPoreNetwork::grow_arrays(int nmax)
   memory->grow(cslot, nmax, wc * NCF, "pore/network:cslot");
   memory->grow(ffluid, nmax, 2, "pore/network:ffluid");
   memory->grow(pacc, nmax, 3 * wp, "pore/network:pacc");
-  memory->grow(ring_idx, nmax, wr, "pore/network:ring_idx");
-  memory->grow(chan_idx, nmax, 3 * wc, "pore/network:chan_idx");
+  memory->grow(dvacc, nmax, wp, "pore/network:dvacc");
+  memory->grow(out_epoch, nmax, "pore/network:out_epoch");
+  memory->grow(first_chan, nmax, "pore/network:first_chan");
+  memory->grow(nchan_at, nmax, "pore/network:nchan_at");
+  for (int i = nmax_alloc; i < nmax; i++) {    // scratch rows: never read before written,
+    for (int c = 0; c < 3 * wp; c++) pacc[i][c] = 0.0;    // but keep them defined
+    for (int c = 0; c < wp; c++) dvacc[i][c] = 0.0;
+    out_epoch[i] = epoch;
+    first_chan[i] = nchan_at[i] = 0;
+  }
   array_atom = ffluid;
   nmax_alloc = nmax;
 }
 
 void FixPoreNetwork::copy_arrays(int i, int j, int /*delflag*/)
 {
+  sync_outputs(i);
+  out_epoch[j] = epoch;
   memcpy(pslot[j], pslot[i], sizeof(double) * wp * NPF);
   memcpy(ringtag[j], ringtag[i], sizeof(double) * wr);
   memcpy(cslot[j], cslot[i], sizeof(double) * wc * NCF);
@@ -1659,10 +1866,12 @@ void FixPoreNetwork::set_arrays(int i)
   for (int k = 0; k < wr; k++) ringtag[i][k] = 0.0;
   for (int k = 0; k < wc * NCF; k++) cslot[i][k] = 0.0;
   ffluid[i][0] = ffluid[i][1] = 0.0;
+  out_epoch[i] = epoch;
 }
 
 int FixPoreNetwork::pack_exchange(int i, double *buf)
 {
+  sync_outputs(i);
   int m = 0;
   for (int k = 0; k < wp * NPF; k++) buf[m++] = pslot[i][k];
   for (int k = 0; k < wr; k++) buf[m++] = ringtag[i][k];
@@ -1674,6 +1883,7 @@ int FixPoreNetwork::pack_exchange(int i, double *buf)
 
 int FixPoreNetwork::unpack_exchange(int nlocal, double *buf)
 {
+  out_epoch[nlocal] = epoch;
   int m = 0;
   for (int k = 0; k < wp * NPF; k++) pslot[nlocal][k] = buf[m++];
   for (int k = 0; k < wr; k++) ringtag[nlocal][k] = buf[m++];
@@ -1689,6 +1899,7 @@ int FixPoreNetwork::unpack_exchange(int nlocal, double *buf)
 
 int FixPoreNetwork::pack_restart(int i, double *buf)
 {
+  sync_outputs(i);
   int m = 1;
   buf[m++] = wp;
   buf[m++] = wr;
@@ -1709,6 +1920,7 @@ void FixPoreNetwork::unpack_restart(int nlocal, int nth)
     error->one(FLERR, "Fix pore/network: the restart data of atom {} do not match network file "
                       "{} (different network?)", atom->tag[nlocal], network_file);
   buf += 4;
+  out_epoch[nlocal] = epoch;
   // topology and set membership come from the file and the current keywords; the fluid
   // state (pressures, areas, channel states, forces) from the restart file
   for (int s = 0; s < wp; s++) {
@@ -1753,7 +1965,8 @@ int FixPoreNetwork::maxsize_restart()
 
 void FixPoreNetwork::write_restart(FILE *fp)
 {
-  statistics();    // fold the local volume counters into the global ones
+  sync_all_outputs();    // before the per-atom data are packed
+  statistics();          // fold the local volume counters into the global ones
   std::vector<double> list = {(double) RESTART_VERSION,
                               (double) npores_total,
                               (double) nchannels_total,
@@ -1803,9 +2016,15 @@ void FixPoreNetwork::restart(char *buf)
 
 double FixPoreNetwork::memory_usage()
 {
-  double bytes = (double) nmax_alloc * (wp * NPF + wr + wc * NCF + 2 + 3 * wp) * sizeof(double);
-  bytes += (double) nmax_alloc * (wr + 3 * wc) * sizeof(int);
-  bytes += (double) (pore_i.capacity() + pore_s.capacity() + chan_i.capacity() +
-                     chan_s.capacity()) * sizeof(int);
+  double bytes = (double) nmax_alloc * (wp * NPF + wr + wc * NCF + 2 + 4 * wp) * sizeof(double);
+  bytes += (double) nmax_alloc * 3 * sizeof(int);
+  bytes += (double) chan_plan.capacity() * sizeof(ChannelPlan);
+  bytes += (double) flow_plan.capacity() * sizeof(FlowPlan);
+  bytes += (double) shear_plan.capacity() * sizeof(ShearPlan);
+  bytes += (double) pore_plan.capacity() * sizeof(PorePlan);
+  bytes += (double) ring_local.capacity() * sizeof(int);
+  bytes += (double) (chan_out.capacity() + arc_dir.capacity() + visit_cross.capacity() +
+                     visit_dot.capacity() + visit_theta.capacity() + chunk_area.capacity()) *
+      sizeof(double);
   return bytes;
 }

@@ -71,6 +71,7 @@ class FixPoreNetwork : public Fix {
   void setup_pre_neighbor() override;
   void pre_neighbor() override;
   void setup(int) override;
+  void post_run() override;
   void post_force(int) override;
   double compute_vector(int) override;
 
@@ -96,11 +97,12 @@ class FixPoreNetwork : public Fix {
   int count_local_pores() const;
   void pack_local_pores(double **) const;
   int count_local_channels() const;
-  void pack_local_channels(double **) const;
+  void pack_local_channels(double **);
 
  private:
   enum { EXPLICIT, LIMITED };
-  enum { COMM_FULL, COMM_PRESS, COMM_ACC3, COMM_ACC1, COMM_FORCE };
+  enum { BOND_FORCE_AUTO, BOND_FORCE_SINGLE };
+  enum { COMM_FULL, COMM_VD, COMM_PRESS, COMM_ACC3, COMM_ACC1, COMM_FORCE };
   struct FluidSet {
     std::string name;
     double value;
@@ -108,6 +110,36 @@ class FixPoreNetwork : public Fix {
   };
   struct PoreRecord;
   struct ChannelRecord;
+
+  // Hot-loop plans, rebuilt at every reneighbouring from the per-atom slots (the home of the
+  // state: they migrate and go to restart files).  Compact arrays, because a fluid update is
+  // limited by memory traffic.  Offsets index the contiguous blocks behind pslot (rows of
+  // wp * NPF doubles), pacc (3 * wp) and dvacc (wp), so they survive memory->grow and change
+  // only when atoms are reordered.
+  struct ChannelPlan {
+    int i, j;     // owner (local, lower ID) and partner (closest image)
+    int s;        // the channel's slot in cslot[i]
+    int bond;     // slot of the bond to j in atom i's list (cache, -1 if not found yet)
+    int al, ar;   // left / right pore slot index (anchor * wp + slot), -1 = outside
+    int flow;     // index in flow_plan (conducting channels), -1 for a sealed one
+    int flip;     // 1 if the file's atom_i is j (pore_left is on the left of atom_i -> atom_j)
+    int state;    // INTACT, BROKEN, UNBONDED (C_STATE, written there when it changes)
+  };
+  struct FlowPlan {    // a conducting channel in the substeps: both sides are pores
+    int pl, pr;        // pslot offsets of the two pore slots
+    int al, ar;        // their dvacc offsets
+    double cond;       // a^3 / (12 mu L) (Eq. 5)
+    double vol;        // volume moved left -> right during this update
+  };
+  struct ShearPlan {    // the viscous shear of a conducting channel (Eq. 14-15)
+    double aper, tx, ty;    // aperture, unit vector from the left to the right pore
+    int i, j;               // the two particles
+  };
+  struct PorePlan {
+    int i, s;      // anchor and slot
+    int ring, n;   // first visit in ring_local and arc_dir, walk length
+  };
+  enum { O_APER, O_LEN, O_FORCE, O_XM, O_YM, NOUT };    // per-channel outputs of an update
 
   // parameters
   std::string network_file;
@@ -119,6 +151,7 @@ class FixPoreNetwork : public Fix {
   int volume_change, forces_flag;
   double vd_floor;
   long max_substeps;
+  int bond_force;    // BOND_FORCE_AUTO: the bond style's published normal forces if it has them
   std::vector<FluidSet> inject_sets, pressure_sets, p0_sets;
 
   // network size and per-atom slot widths (global maxima, found at load)
@@ -131,12 +164,27 @@ class FixPoreNetwork : public Fix {
   double **ringtag;    // wr ring atom IDs per atom (pores anchored there)
   double **cslot;      // wc * NCF per atom
   double **ffluid;     // per-atom fluid force (fx, fy) of the last update
-  double **pacc;       // 3 accumulators per pore slot (reverse communicated)
-  int **ring_idx;      // local index of each ring atom (closest image to the anchor)
-  int **chan_idx;      // per channel slot: partner, left anchor, right anchor (local)
+  double **pacc;       // 3 accumulators per pore slot: cracks, sum C, sum C intact (reverse comm)
+  double **dvacc;      // volume increment per pore slot of one substep (reverse comm)
   int nmax_alloc;
-  std::vector<int> pore_i, pore_s, chan_i, chan_s;    // owned slots, built at reneighboring
+  std::vector<ChannelPlan> chan_plan;    // owned channels, in atom order
+  std::vector<FlowPlan> flow_plan;       // the conducting ones among them
+  std::vector<ShearPlan> shear_plan;
+  std::vector<double> chan_out;          // NOUT values per channel of the last geometry()
+  std::vector<PorePlan> pore_plan;       // owned pores, in atom order
+  std::vector<int> ring_local;           // local index of every ring visit (closest image)
+  std::vector<double> arc_dir;           // per visit: arc-force direction per unit P R
+  // the pore-side angles are computed in chunks of about ANGLE_CHUNK visits (cache-resident)
+  static constexpr int ANGLE_CHUNK = 512;
+  std::vector<double> visit_cross, visit_dot, visit_theta, chunk_area;
+  // Channel outputs reach cslot lazily: an atom's channel rows are written (sync_outputs) when
+  // it is packed for exchange or restart, copied, or when output or the end of a run needs
+  // them; out_epoch[i] == epoch means they are current.  first_chan[i], nchan[i]: its plan rows.
+  int *out_epoch, *first_chan, *nchan_at;
+  int epoch;
+  double flow_elapsed;    // fluid time of the last update (mean flow = vol / flow_elapsed)
   int comm_mode;
+  int ghosts_stale;    // ghost pore slots not yet filled since the last reneighbouring
 
   // bond contract (init)
   int *open_types;
@@ -170,10 +218,13 @@ class FixPoreNetwork : public Fix {
   void geometry();
   void fluid_update();
   void substep(double, double, int);
-  void fluid_forces();
+  void fluid_forces(bool arcs_done = false);
+  void add_arc_forces(const PorePlan &);
+  void sync_outputs(int);
+  void sync_all_outputs();
   void statistics();
-  void zero_pacc(int);
-  bool intact_bond(int, int, int &) const;
+  bool intact_bond(ChannelPlan &, int &) const;
+  template <int NCOL> void zero_accumulators(double **);
 };
 
 }    // namespace LAMMPS_NS

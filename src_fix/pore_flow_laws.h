@@ -59,15 +59,57 @@ inline double aperture_open(double w, double ac0, double lambda)
   return ac0 + lambda * (w > 0.0 ? w : 0.0);
 }
 
-// Angle on the pore side at a ring particle, in (0, 2 pi]: measured counter-clockwise
-// from the direction (ux, uy) towards the next walk particle to the direction (vx, vy)
-// towards the previous one.  For a counter-clockwise walk (pore on the left) this is the
-// interior angle; a dangling tip (next == previous) gives 2 pi.
+// atan2(y, x) in (-pi, pi], within 2.5 ulp of the correctly rounded value (the kernel test
+// checks 4 ulp against std::atan2), about three times cheaper than libm's and free of
+// branches, so that a loop over many angles vectorises: one division reduces the argument to
+// |t| <= tan(pi/8), an odd polynomial of degree 21 (a Chebyshev fit of (atan(t) - t) / t^3 in
+// t^2, truncation error 5e-18) gives atan(t), and the octant is restored with two-part
+// constants.  (0, 0) gives 0.  The pore areas of Eq. 13 need one angle per ring visit at every
+// fluid update: with libm's atan2 that was a fifth of the fix's cost.
+inline double polar_angle(double y, double x)
+{
+#ifdef FRACNET_LIBM_ATAN2
+  if (true) return std::atan2(y, x);
+#endif
+  constexpr double C[11] = {-0.019175404711104935, 0.03923044778479309,  -0.050854078345894844,
+                            0.05858140904866328,   -0.06664510525508936, 0.07692183125376892,
+                            -0.0909090457530649,   0.11111111015187018,  -0.14285714284665682,
+                            0.19999999999995516,   -0.3333333333333333};
+  constexpr double TAN_PI_8 = 0.41421356237309503;
+  constexpr double PI_4 = 0.78539816339744828, PI_4_LO = 3.061616997868383e-17;
+  constexpr double PI_2 = 1.5707963267948966, PI_2_LO = 6.123233995736766e-17;
+  constexpr double PI_HI = 3.1415926535897931, PI_LO = 1.2246467991473532e-16;
+  const double ax = std::fabs(x), ay = std::fabs(y);
+  const bool swap = ay > ax;
+  const double num = swap ? ax : ay, den = swap ? ay : ax;    // 0 <= num <= den
+  const bool reduced = num > TAN_PI_8 * den;                  // pi/4 + atan(t)
+  const double tn = reduced ? num - den : num;
+  const double td = reduced ? num + den : (den == 0.0 ? 1.0 : den);
+  const double t = tn / td;
+  const double z = t * t;
+  double p = C[0];
+  for (int k = 1; k < 11; k++) p = p * z + C[k];
+  double a = t + t * (z * p);
+  a = reduced ? (PI_4 + a) + PI_4_LO : a;
+  a = swap ? (PI_2 - a) + PI_2_LO : a;
+  a = x < 0.0 ? (PI_HI - a) + PI_LO : a;
+  return y < 0.0 ? -a : a;
+}
+
+// Angle on the pore side at a ring particle, in (0, 2 pi], from the cross and dot products
+// of the direction u towards the next walk particle and v towards the previous one:
+// measured counter-clockwise from u to v.  For a counter-clockwise walk (pore on the left)
+// this is the interior angle; a dangling tip (next == previous, cross = 0) gives 2 pi.
+inline double pore_side_angle_cd(double cross, double dot)
+{
+  const double theta = polar_angle(cross, dot);
+  return theta <= 0.0 ? theta + TWO_PI : theta;
+}
+
+// The same from the two directions (ux, uy) and (vx, vy).
 inline double pore_side_angle(double ux, double uy, double vx, double vy)
 {
-  double theta = std::atan2(ux * vy - uy * vx, ux * vx + uy * vy);
-  if (theta <= 0.0) theta += TWO_PI;
-  return theta;
+  return pore_side_angle_cd(ux * vy - uy * vx, ux * vx + uy * vy);
 }
 
 // Eq. 13 without the crack factor, S_g = S_p - S_o, for a closed counter-clockwise walk of
@@ -81,7 +123,7 @@ template <class Positions> double pore_area(int n, const Positions &pos)
   pos(0, xc, yc, rc);
   double twice_area = 0.0, sectors = 0.0;
   for (int k = 0; k < n; k++) {
-    pos((k + 1) % n, xn, yn, rn);
+    pos(k + 1 < n ? k + 1 : 0, xn, yn, rn);
     twice_area += xc * yn - xn * yc;
     const double theta = pore_side_angle(xn - xc, yn - yc, xp - xc, yp - yc);
     sectors += 0.5 * theta * rc * rc;
@@ -90,6 +132,54 @@ template <class Positions> double pore_area(int n, const Positions &pos)
     xc = xn; yc = yn; rc = rn;
   }
   return 0.5 * twice_area - sectors;
+}
+
+// Eq. 13 in passes over many pores (fix pore/network): pore_walk() goes once round a walk and
+// returns twice its shoelace area; for every visit k it stores the cross and dot products
+// whose pore_side_angle_cd() is the visit's angle (an angle loop over all visits then
+// vectorises), and arc[2k], arc[2k+1]: the direction of the pressure force on the visit's
+// pore-side arc per unit P R, (u_hat - v_hat) turned clockwise (arc_pressure_force() below).
+// Each edge is the u of one visit and the v of the next: one square root per edge, and the
+// same rounding as pore_area() and arc_pressure_force() (vectors are negated exactly).
+template <class Positions>
+double pore_walk(int n, const Positions &pos, double *cross, double *dot, double *arc)
+{
+  double xp, yp, rp, xc, yc, rc, xn, yn, rn;
+  pos(n - 1, xp, yp, rp);
+  pos(0, xc, yc, rc);
+  double vx = xp - xc, vy = yp - yc;    // towards the previous visit
+  double lv = std::sqrt(vx * vx + vy * vy);
+  double vhx = vx / lv, vhy = vy / lv;
+  double twice_area = 0.0, lmin = lv;
+  for (int k = 0; k < n; k++) {
+    pos(k + 1 < n ? k + 1 : 0, xn, yn, rn);
+    twice_area += xc * yn - xn * yc;
+    const double ux = xn - xc, uy = yn - yc;    // towards the next visit
+    cross[k] = ux * vy - uy * vx;
+    dot[k] = ux * vx + uy * vy;
+    const double lu = std::sqrt(ux * ux + uy * uy);
+    const double uhx = ux / lu, uhy = uy / lu;
+    arc[2 * k] = uhy - vhy;
+    arc[2 * k + 1] = -(uhx - vhx);
+    lmin = lmin < lu ? lmin : lu;
+    vx = -ux;    // the next visit looks back along this edge
+    vy = -uy;
+    vhx = -uhx;
+    vhy = -uhy;
+    xc = xn; yc = yn; rc = rn;
+  }
+  if (!(lmin > 0.0)) {    // coincident centres: no arc next to a zero-length edge
+    double lprev = lv;
+    for (int k = 0; k < n; k++) {
+      double x0, y0, r0, x1, y1, r1;
+      pos(k, x0, y0, r0);
+      pos(k + 1 < n ? k + 1 : 0, x1, y1, r1);
+      const double lu = std::sqrt((x1 - x0) * (x1 - x0) + (y1 - y0) * (y1 - y0));
+      if (lu == 0.0 || lprev == 0.0) arc[2 * k] = arc[2 * k + 1] = 0.0;
+      lprev = lu;
+    }
+  }
+  return twice_area;
 }
 
 // Same, for plain coordinate and radius arrays.

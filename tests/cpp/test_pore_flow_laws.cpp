@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <vector>
 
 using namespace PoreFlowLaws;
@@ -67,6 +68,39 @@ TEST(PoreFlowLaws, Eq10Eq11OpenAperture)
   EXPECT_DOUBLE_EQ(aperture_open(surface_gap(1.9e-3, 1e-3, 1e-3), AC0, LAMBDA), AC0);
 }
 
+TEST(PoreFlowLaws, PolarAngleMatchesLibm)
+{
+  // the fast atan2 of the pore areas against libm: exact on the axes, within 4 ulp of the
+  // result (2.5 ulp of the correctly rounded value, measured with mpmath) over all directions
+  // and magnitudes, including both sides of the tan(pi/8) reduction and of the octant swaps
+  EXPECT_EQ(polar_angle(0.0, 1.0), 0.0);
+  EXPECT_EQ(polar_angle(0.0, 0.0), 0.0);
+  EXPECT_NEAR(polar_angle(1.0, 0.0), PI / 2, 2e-16);
+  EXPECT_NEAR(polar_angle(0.0, -1.0), PI, 4e-16);
+  EXPECT_NEAR(polar_angle(-1.0, 0.0), -PI / 2, 2e-16);
+  EXPECT_NEAR(polar_angle(1.0, 1.0), PI / 4, 2e-16);
+  EXPECT_NEAR(polar_angle(-1.0, -1.0), -3 * PI / 4, 4e-16);
+  EXPECT_TRUE(std::isnan(polar_angle(NAN, 1.0)));
+  EXPECT_TRUE(std::isnan(polar_angle(1.0, NAN)));
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> angle(-PI, PI), decade(-12.0, 6.0);
+  double worst = 0.0;
+  for (int k = 0; k < 200000; k++) {
+    const double a = angle(rng), r = std::pow(10.0, decade(rng));
+    const double x = r * std::cos(a), y = r * std::sin(a);
+    const double ref = std::atan2(y, x), got = polar_angle(y, x);
+    const double ulp = std::nextafter(std::fabs(ref), INFINITY) - std::fabs(ref);
+    worst = std::max(worst, std::fabs(got - ref) / ulp);
+  }
+  EXPECT_LE(worst, 4.0);
+  // near the reduction threshold t = tan(pi/8) and near the diagonal
+  for (double t : {0.41421356237309492, 0.41421356237309503, 0.41421356237309515, 0.999999999,
+                   1.0, 1.000000001}) {
+    const double ref = std::atan2(t, 1.0);
+    EXPECT_NEAR(polar_angle(t, 1.0), ref, 4 * (std::nextafter(ref, 4.0) - ref)) << t;
+  }
+}
+
 TEST(PoreFlowLaws, PoreSideAngle)
 {
   EXPECT_NEAR(pore_side_angle(1, 0, 0, 1), PI / 2, 1e-15);
@@ -110,6 +144,50 @@ TEST(PoreFlowLaws, Eq13DanglingTip)
   const std::vector<double> x = {0, d, 0, s, s, 0}, y = {0, d, 0, 0, s, s};
   const std::vector<double> r(6, R);
   EXPECT_NEAR(pore_area(6, x.data(), y.data(), r.data()), s * s - 2 * PI * R * R, 1e-12);
+}
+
+TEST(PoreFlowLaws, Eq13WalkPassesMatchPoreArea)
+{
+  // the fix's passes (pore_walk, then the angles, then the sectors) give pore_area() bit for
+  // bit, and the arc directions give arc_pressure_force() bit for bit, on an irregular walk
+  // with a dangling tip and unequal radii
+  const std::vector<double> x = {0.0, 2.1e-3, 4.0e-3, 5.2e-3, 4.0e-3, 3.1e-3, 1.0e-3};
+  const std::vector<double> y = {0.0, -0.2e-3, 0.3e-3, 0.4e-3, 0.3e-3, 2.9e-3, 2.2e-3};
+  const std::vector<double> r = {1.0e-3, 1.1e-3, 0.9e-3, 1.2e-3, 0.9e-3, 1.0e-3, 1.3e-3};
+  const int n = (int) x.size();
+  auto pos = [&](int k, double &xk, double &yk, double &rk) {
+    xk = x[k];
+    yk = y[k];
+    rk = r[k];
+  };
+  std::vector<double> cross(n), dot(n), arc(2 * n);
+  const double twice_area = pore_walk(n, pos, cross.data(), dot.data(), arc.data());
+  double sectors = 0.0;
+  for (int k = 0; k < n; k++) sectors += 0.5 * pore_side_angle_cd(cross[k], dot[k]) * r[k] * r[k];
+  EXPECT_EQ(0.5 * twice_area - sectors, pore_area(n, pos));
+  EXPECT_EQ(pore_side_angle_cd(cross[3], dot[3]), TWO_PI);    // the tip 4 -> 5 -> 4
+  const double P = 3.7e6;
+  for (int k = 0; k < n; k++) {
+    const int nx = (k + 1) % n, pv = (k + n - 1) % n;
+    double fx, fy;
+    arc_pressure_force(P, r[k], x[nx] - x[k], y[nx] - y[k], x[pv] - x[k], y[pv] - y[k], fx, fy);
+    EXPECT_EQ(P * r[k] * arc[2 * k], fx) << k;
+    EXPECT_EQ(P * r[k] * arc[2 * k + 1], fy) << k;
+  }
+  // coincident centres: no arc next to the zero-length edge, as arc_pressure_force()
+  std::vector<double> x2 = {0.0, 1e-3, 1e-3, 0.0}, y2 = {0.0, 0.0, 0.0, 1e-3};
+  auto pos2 = [&](int k, double &xk, double &yk, double &rk) {
+    xk = x2[k];
+    yk = y2[k];
+    rk = 1e-3;
+  };
+  std::vector<double> c2(4), d2(4), a2(8);
+  pore_walk(4, pos2, c2.data(), d2.data(), a2.data());
+  for (int k : {1, 2}) {
+    EXPECT_EQ(a2[2 * k], 0.0);
+    EXPECT_EQ(a2[2 * k + 1], 0.0);
+  }
+  EXPECT_TRUE(std::isfinite(a2[0]) && std::isfinite(a2[6]));
 }
 
 TEST(PoreFlowLaws, Eq13CrackExpansion)
