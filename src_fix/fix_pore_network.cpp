@@ -140,7 +140,7 @@ FixPoreNetwork::FixPoreNetwork(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), pslot(nullptr), ringtag(nullptr), cslot(nullptr), ffluid(nullptr),
     pacc(nullptr), dvacc(nullptr), nmax_alloc(0), out_epoch(nullptr), first_chan(nullptr),
     nchan_at(nullptr), epoch(0), flow_elapsed(0.0), comm_mode(COMM_FULL), ghosts_stale(1),
-    open_types(nullptr), single_returns_force(0), callbacks(0)
+    open_types(nullptr), single_returns_force(0), force_source_reported(-1), callbacks(0)
 {
   // system requirements (issue 2): 2D bonded disks in SI units
   if (!atom->style_match("bpm/sphere"))
@@ -1007,6 +1007,16 @@ void FixPoreNetwork::init()
     // bond/local on LAMMPS 22Jul2025), not force/r as the LAMMPS convention, bpm/spring and
     // the fracnet bond contract have it.
     single_returns_force = utils::strmatch(force->bond_style, "^bpm/rotational") ? 1 : 0;
+    // say once where the normal forces of intact bonds come from (docs/fix_pore_network.md)
+    int dim_fn = -1;
+    const bool published = force->bond->extract("fracnet_normal_force", dim_fn) && dim_fn == 2;
+    const int source = (bond_force == BOND_FORCE_AUTO && published) ? 1 : 0;
+    if (comm->me == 0 && source != force_source_reported)
+      utils::logmesg(lmp, "Fix pore/network: normal forces of intact bonds: {}\n",
+                     source ? fmt::format("published by bond style {} (fracnet_normal_force)",
+                                          force->bond_style)
+                            : fmt::format("Bond::single() of bond style {}", force->bond_style));
+    force_source_reported = source;
   } else if (atom->nbonds > 0) {
     error->all(FLERR, "Fix pore/network: the system has bonds but no bond style: the apertures "
                       "of intact bonds (Eq. 8-9) need the bond force");

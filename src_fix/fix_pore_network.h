@@ -189,6 +189,7 @@ class FixPoreNetwork : public Fix {
   // bond contract (init)
   int *open_types;
   int single_returns_force;
+  int force_source_reported;    // -1 not yet, 0 Bond::single(), 1 published normal forces
   int cutoff_checked;
   int callbacks;    // 1 once registered with Atom (grow, restart)
 

@@ -10,9 +10,10 @@ import re
 
 import numpy as np
 import pytest
+from pore_network_cases import BOND_STRONG, R, run_failing, system, write_case
+
 from fracnet.network import read_network, write_network
 from fracnet.network.lattice import triangular_block
-from pore_network_cases import BOND_STRONG, R, run_failing, system, write_case
 
 
 @pytest.fixture
@@ -75,6 +76,8 @@ def test_system_errors(tmp_path, deck, message):
         ("scheme limited 1.5", "alpha must be in (0, 1]"),
         ("scheme implicit", "scheme must be explicit or limited, got 'implicit'"),
         ("forces maybe", "keyword forces expects yes or no, got 'maybe'"),
+        ("bond_force fast", "bond_force must be auto or single, got 'fast'"),
+        ("bond_force", "keyword bond_force is missing a value"),
         ("colour blue", "unknown keyword 'colour'"),
         ("inject", "keyword inject is missing a set name"),
         ("inject nowhere 1e-6", "inject set nowhere is not in network file"),
