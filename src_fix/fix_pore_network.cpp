@@ -1105,6 +1105,7 @@ void FixPoreNetwork::build_lists()
   }
   chan_out.resize(NOUT * chan_plan.size());
   if (arc_dir.size() < 2 * ring_local.size()) arc_dir.resize(2 * ring_local.size());
+  list_force_atoms();    // atoms were reordered (the stored forces moved with them)
   int longest = 0;
   for (const auto &q : pore_plan) longest = std::max(longest, q.n);
   const size_t nbuf = std::max(ANGLE_CHUNK, longest);
@@ -1190,14 +1191,27 @@ void FixPoreNetwork::post_force(int /*vflag*/)
     fluid_update();
 
   if (!forces_flag) return;
+  // the stored fluid forces, on the atoms of the group that carry one (force_atoms)
   double **f = atom->f;
+  for (const int i : force_atoms) {
+    f[i][0] += ffluid[i][0];
+    f[i][1] += ffluid[i][1];
+  }
+}
+
+/* ----------------------------------------------------------------------
+   local atoms of the group with a non-zero stored fluid force: post_force() adds to them
+   only (before the injected fluid spreads that is a small part of the specimen)
+------------------------------------------------------------------------- */
+
+void FixPoreNetwork::list_force_atoms()
+{
+  force_atoms.clear();
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal; i++)
-    if (mask[i] & groupbit) {
-      f[i][0] += ffluid[i][0];
-      f[i][1] += ffluid[i][1];
-    }
+    if ((mask[i] & groupbit) && (ffluid[i][0] != 0.0 || ffluid[i][1] != 0.0))
+      force_atoms.push_back(i);
 }
 
 /* ----------------------------------------------------------------------
@@ -1595,6 +1609,7 @@ void FixPoreNetwork::fluid_forces(bool arcs_done)
   }
   comm_mode = COMM_FORCE;
   comm->reverse_comm(this, 2);
+  list_force_atoms();
 }
 
 /* ---------------------------------------------------------------------- */
@@ -2032,6 +2047,7 @@ double FixPoreNetwork::memory_usage()
   bytes += (double) flow_plan.capacity() * sizeof(FlowPlan);
   bytes += (double) shear_plan.capacity() * sizeof(ShearPlan);
   bytes += (double) pore_plan.capacity() * sizeof(PorePlan);
+  bytes += (double) force_atoms.capacity() * sizeof(int);
   bytes += (double) ring_local.capacity() * sizeof(int);
   bytes += (double) (chan_out.capacity() + arc_dir.capacity() + visit_cross.capacity() +
                      visit_dot.capacity() + visit_theta.capacity() + chunk_area.capacity()) *

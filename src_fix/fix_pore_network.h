@@ -174,6 +174,7 @@ class FixPoreNetwork : public Fix {
   std::vector<PorePlan> pore_plan;       // owned pores, in atom order
   std::vector<int> ring_local;           // local index of every ring visit (closest image)
   std::vector<double> arc_dir;           // per visit: arc-force direction per unit P R
+  std::vector<int> force_atoms;          // local atoms of the group with a fluid force
   // the pore-side angles are computed in chunks of about ANGLE_CHUNK visits (cache-resident)
   static constexpr int ANGLE_CHUNK = 512;
   std::vector<double> visit_cross, visit_dot, visit_theta, chunk_area;
@@ -222,6 +223,7 @@ class FixPoreNetwork : public Fix {
   void fluid_forces(bool arcs_done = false);
   void add_arc_forces(const PorePlan &);
   void sync_outputs(int);
+  void list_force_atoms();
   void sync_all_outputs();
   void statistics();
   bool intact_bond(ChannelPlan &, int &) const;
