@@ -12,7 +12,6 @@ summary is printed.
 from __future__ import annotations
 
 import argparse
-import os
 import shutil
 import time
 from pathlib import Path
@@ -130,9 +129,6 @@ def main(args: argparse.Namespace) -> int:
     if args.setup_only:
         print(f"  set up only: cd {out} && lmp -in {DECK.name}")
         return 0
-    # MPICH busy-polls; throttling keeps an oversubscribed machine responsive
-    os.environ.setdefault("MPIR_CVAR_CH4_PROGRESS_THROTTLE", "1")
-    os.environ.setdefault("MPIR_CVAR_CH4_PROGRESS_THROTTLE_NO_PROGRESS_COUNT", "16")
     if args.steps < 1:
         raise ValueError(f"steps: must be positive, got {args.steps}")
     dump_every = args.steps // 4 if args.steps % 4 == 0 else args.steps  # the last step is dumped

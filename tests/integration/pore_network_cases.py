@@ -8,6 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+
 from fracnet.network import write_network
 from fracnet.network.lattice import LatticeBlock, pore_areas, write_data
 from fracnet.network.output import by_id, read_dump, read_thermo

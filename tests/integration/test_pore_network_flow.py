@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from fracnet.network.lattice import flaw_pairs, flaw_pores, triangular_block
 from pore_network_cases import (
     A0,
     AC0,
@@ -26,6 +25,8 @@ from pore_network_cases import (
     thermo,
     write_case,
 )
+
+from fracnet.network.lattice import flaw_pairs, flaw_pores, triangular_block
 
 Q = 1.0e-6  # injection rate (m^2/s per metre)
 

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from fracnet.network.lattice import triangular_block
 from pore_network_cases import (
     A0,
     AC0,
@@ -27,11 +26,7 @@ from pore_network_cases import (
     write_case,
 )
 
-# MPICH busy-polls; on an oversubscribed machine (4 ranks, 2 cores) throttling keeps it fast
-MPI_ENV = {
-    "MPIR_CVAR_CH4_PROGRESS_THROTTLE": "1",
-    "MPIR_CVAR_CH4_PROGRESS_THROTTLE_NO_PROGRESS_COUNT": "16",
-}
+from fracnet.network.lattice import triangular_block
 
 
 def eq8_eq9(F):
@@ -166,11 +161,9 @@ def compare_runs(a, b, rtol_p, atol_x):
 
 
 @pytest.mark.mpi
-def test_ranks_agree_mechanically_active(tmp_path, monkeypatch):
+def test_ranks_agree_mechanically_active(tmp_path):
     """1 vs 2 vs 4 ranks after 1000 steps: pressures within 1e-10 relative.  The block moves
     across the periodic x boundary and the rank boundary (atom migration, ghost images)."""
-    for k, v in MPI_ENV.items():
-        monkeypatch.setenv(k, v)
     dirs = {}
     for n in (1, 2, 4):
         d = tmp_path / f"np{n}"
@@ -192,12 +185,10 @@ def test_ranks_agree_mechanically_active(tmp_path, monkeypatch):
 
 
 @pytest.mark.mpi
-def test_ranks_agree_bpm_rotational(tmp_path, monkeypatch):
+def test_ranks_agree_bpm_rotational(tmp_path):
     """The same with bond_style bpm/rotational.  Its shear angle acos(r0.r/|r0||r|) is
     ill-conditioned near zero, so LAMMPS itself differs between decompositions at about
     1e-6 of the displacement even without this fix (measured); the fluid follows."""
-    for k, v in MPI_ENV.items():
-        monkeypatch.setenv(k, v)
     dirs = {}
     for n in (1, 2):
         d = tmp_path / f"np{n}"
@@ -211,14 +202,12 @@ def test_ranks_agree_bpm_rotational(tmp_path, monkeypatch):
 @pytest.mark.parametrize(
     "nprocs", [1, pytest.param(2, marks=pytest.mark.mpi)], ids=["serial", "2ranks-then-1"]
 )
-def test_restart_continuity(tmp_path, monkeypatch, nprocs):
+def test_restart_continuity(tmp_path, nprocs):
     """2N steps == N steps + write_restart + read_restart + the same fix command + N steps.
     Fluid updates every 10 steps and the restart falls between two of them.  Undamped bonds:
     LAMMPS evaluates velocity-dependent forces at the restart step with the full-step instead
     of the half-step velocity, so a damped system restarts to about 1e-6, not bitwise (measured
     without this fix); everything of the fix itself is restored exactly."""
-    for k, v in MPI_ENV.items():
-        monkeypatch.setenv(k, v)
     n = 505
     full, part = tmp_path / "full", tmp_path / "part"
     full.mkdir()

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+
 from fracnet.network import read_network, write_network
 from fracnet.network.lattice import (
     flaw_pairs,
