@@ -3,6 +3,8 @@
 #   make install   venv + pinned packages + the LAMMPS plugin + the fracnet package
 #   make demo      small injection case, figures in demo_out/
 #   make test      C++ kernel tests and the Python/LAMMPS test suite
+#   make bench     performance tables and bench/results.json (about 10 min; FULL=1: case A
+#                  to the end instead, BENCH_ARGS="--only fluid_cost --reps 5" and so on)
 #
 # Every target installs what it needs; re-running is cheap (stamps, incremental cmake).
 
@@ -64,7 +66,7 @@ demo: install
 	$(PY) -m fracnet.cli demo --out demo_out
 
 bench: install
-	@echo "make bench: not built yet (issue 7)"; exit 2
+	$(PY) -m fracnet.bench $(if $(FULL),--full) $(BENCH_ARGS)
 
 validate: install
 	@echo "make validate: not built yet (issue 5)"; exit 2

@@ -15,6 +15,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "specimen": ("fracnet.specimen.cli", "generate a GBM specimen and its pore network"),
     "demo": ("fracnet.demo", "run the small built-in injection case and plot it"),
     "analyse": ("fracnet.analysis.cli", "figures and a JSON summary of a run directory"),
+    "bench": ("fracnet.bench.cli", "performance figures (make bench): tables and results.json"),
 }
 
 

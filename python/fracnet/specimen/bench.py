@@ -3,7 +3,8 @@
 Builds a square specimen holding about ``--disks`` particles (default radii, grains and
 minerals, two flaws), with its bonds, joints and pore network, writes every file (pictures
 only with ``--plots``) and prints the wall time of each stage. Not a timed test: ``make
-bench`` calls it. The acceptance figure is 100 000 disks with the network in < 60 s.
+bench`` measures the same specimen (``fracnet.bench.suite.generation``, timed with
+``fracnet.bench.timing``). The acceptance figure is 100 000 disks with the network in < 60 s.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from fracnet.bench.timing import time_python
 from fracnet.specimen.build import generate, write_specimen
 from fracnet.specimen.flaws import Flaw
 from fracnet.specimen.params import SpecimenParams
@@ -43,14 +45,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("-o", "--out", type=Path, default=None, help="keep the files here")
     args = ap.parse_args(argv)
     params = bench_params(args.disks, args.seed)
-    t0 = time.perf_counter()
     cpu0 = time.process_time()
-    spec = generate(params)
-    t_gen = time.perf_counter() - t0
-    with tempfile.TemporaryDirectory() as tmp:
-        out = args.out or Path(tmp)
-        write_specimen(spec, out, plots=args.plots)
-    total = time.perf_counter() - t0
+    (t_gen,), spec = time_python(lambda: generate(params))
+
+    def write():
+        with tempfile.TemporaryDirectory() as tmp:
+            write_specimen(spec, args.out or Path(tmp), plots=args.plots)
+
+    (t_write,), _ = time_python(write)
+    total = t_gen + t_write
     cpu = time.process_time() - cpu0
     s = spec.summary
     report = {

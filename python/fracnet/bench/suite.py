@@ -1,0 +1,364 @@
+"""The measurements of ``make bench`` (issue 7), each a function returning a JSON-ready dict.
+
+1. ``fluid_cost``: the step with ``fix pore/network`` every 1 and every 10 steps relative to
+   the same run without it, at several specimen sizes (gbm/2d; bpm/rotational at the first);
+2. ``bond_cost``: gbm/2d against bpm/rotational per particle-step, same specimen and deck;
+3. ``parallel``: 1 against 2 ranks with the fix on (efficiency), and the peak memory per rank
+   at two sizes (is it proportional to the atoms a rank owns?);
+4. ``schemes``: ``limited`` at the matrix step against ``explicit`` at the crack step (Eq. 19)
+   on a small injection case: wall-time ratio, and the differences in cracks and pressure;
+5. ``generation``: specimen and pore-network generation (Python);
+6. ``case_a``: time to solution of the paper's case A (0.28 s simulated), ``--full`` only.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from fracnet.bench import cases
+from fracnet.bench.timing import (
+    RunTiming,
+    load_average,
+    median,
+    median_timing,
+    time_lammps,
+    time_python,
+)
+
+VARIANTS = {"nofix": None, "every1": 1, "every10": 10}
+
+
+@dataclass
+class Settings:
+    """Sizes, step counts and repetitions of one ``make bench``."""
+
+    sizes: tuple[int, ...] = (10_000, 40_000, 160_000)
+    steps: dict[int, int] = field(default_factory=lambda: {10_000: 400, 40_000: 100, 160_000: 30})
+    reps: int = 3
+    bpm_size: int = 10_000  # bpm/rotational is measured at this size only
+    parallel_size: int = 40_000
+    memory_sizes: tuple[int, int] = (10_000, 40_000)
+    generation_disks: int = 100_000
+    generation_reps: int = 1
+    scheme_steps: int = 2000
+    scheme_reps: int = 3
+    case_a_check_steps: int = 2000
+    case_a_nprocs: tuple[int, ...] = (1, 2)
+
+    @classmethod
+    def quick(cls) -> Settings:
+        """A few seconds per section: checks the machinery, not the figures."""
+        return cls(
+            sizes=(1500,),
+            steps={1500: 40},
+            reps=1,
+            bpm_size=1500,
+            parallel_size=1500,
+            memory_sizes=(1500, 3000),
+            generation_disks=2000,
+            scheme_steps=200,
+            scheme_reps=1,
+            case_a_check_steps=100,
+        )
+
+    def steps_for(self, disks: int) -> int:
+        return self.steps.get(disks, max(10, 10 * round(4.0e5 / disks)))
+
+
+class Runs:
+    """Timed runs by (disks, model, variant, nprocs), measured once per ``make bench``."""
+
+    def __init__(self, root: Path, settings: Settings):
+        self.root = Path(root)
+        self.settings = settings
+        self.store: dict[tuple, list[RunTiming]] = {}
+        self.specimens: dict[int, cases.BenchSpecimen] = {}
+
+    def specimen(self, disks: int) -> cases.BenchSpecimen:
+        if disks not in self.specimens:
+            self.specimens[disks] = cases.bench_specimen(self.root / "specimens", disks)
+        return self.specimens[disks]
+
+    def run_once(self, disks: int, model: str, variant: str, nprocs: int) -> RunTiming:
+        spec = self.specimen(disks)
+        every = VARIANTS[variant]
+        fluid = cases.fluid_fix(spec, every) if every else None
+        steps = self.settings.steps_for(disks)
+        deck = cases.mechanics_deck(spec, steps, model=model, fluid=fluid)
+        name = f"{model.replace('/', '_')}_{variant}.in"
+        t = time_lammps(deck, spec.path, nprocs=nprocs, name=name, timeout=7200)
+        self.store.setdefault((disks, model, variant, nprocs), []).append(t)
+        return t
+
+    def get(self, disks: int, model: str, variant: str, nprocs: int = 1) -> list[RunTiming]:
+        key = (disks, model, variant, nprocs)
+        while len(self.store.get(key, [])) < self.settings.reps:
+            self.run_once(*key)
+        return self.store[key]
+
+    def interleaved(self, disks: int, model: str, variants, nprocs: int = 1) -> None:
+        """Measure several variants rep by rep, so that a change of load hits them alike."""
+        for _ in range(self.settings.reps):
+            for v in variants:
+                if len(self.store.get((disks, model, v, nprocs), [])) < self.settings.reps:
+                    self.run_once(disks, model, v, nprocs)
+
+
+def _ms(t: float) -> float:
+    return 1e3 * t
+
+
+def fluid_cost(runs: Runs) -> dict:
+    """Step cost with the fix every 1 and every 10 steps over the same run without it."""
+    s = runs.settings
+    rows, load0 = [], load_average()
+    plan = [(n, "gbm/2d") for n in s.sizes] + [(s.bpm_size, "bpm/rotational")]
+    for disks, model in plan:
+        runs.interleaved(disks, model, VARIANTS)
+        spec = runs.specimen(disks)
+        med = {v: median([t.loop for t in runs.get(disks, model, v)]) for v in VARIANTS}
+        mod = {
+            v: median([t.sections.get("Modify", 0.0) for t in runs.get(disks, model, v)])
+            for v in VARIANTS
+        }
+        steps = runs.get(disks, model, "nofix")[0].steps
+        rows.append(
+            {
+                "disks": spec.disks,
+                "pores": spec.pores,
+                "channels": spec.channels,
+                "model": model,
+                "steps": steps,
+                "nofix_ms_per_step": _ms(med["nofix"] / steps),
+                "every1_ms_per_step": _ms(med["every1"] / steps),
+                "every10_ms_per_step": _ms(med["every10"] / steps),
+                "every1_ratio": med["every1"] / med["nofix"],
+                "every10_ratio": med["every10"] / med["nofix"],
+                # the fix alone: Modify time over the Modify time of the other fixes
+                "fluid_update_ms": _ms((mod["every1"] - mod["nofix"]) / steps),
+                "fluid_update_ns_per_disk": 1e9
+                * (mod["every1"] - mod["nofix"])
+                / steps
+                / spec.disks,
+                "runs": {v: [t.loop for t in runs.get(disks, model, v)] for v in VARIANTS},
+            }
+        )
+    return {"load_before": load0, "load_after": load_average(), "reps": s.reps, "rows": rows}
+
+
+def bond_cost(runs: Runs) -> dict:
+    """gbm/2d against bpm/rotational, per particle-step (no fix), on the same specimen."""
+    s = runs.settings
+    out = {"disks": runs.specimen(s.bpm_size).disks, "load_before": load_average()}
+    for model in ("gbm/2d", "bpm/rotational"):
+        ts = runs.get(s.bpm_size, model, "nofix")
+        out[model] = {
+            "bond_ns": 1e9 * median([t.per_particle_step("Bond") for t in ts]),
+            "loop_ns": 1e9 * median([t.per_particle_step() for t in ts]),
+        }
+    out["bond_speedup"] = out["bpm/rotational"]["bond_ns"] / out["gbm/2d"]["bond_ns"]
+    out["loop_speedup"] = out["bpm/rotational"]["loop_ns"] / out["gbm/2d"]["loop_ns"]
+    out["load_after"] = load_average()
+    return out
+
+
+def parallel(runs: Runs) -> dict:
+    """1 vs 2 ranks with the fix on (every 1 and every 10) and without; peak memory per rank."""
+    s = runs.settings
+    n = s.parallel_size
+    load0 = load_average()
+    for nprocs in (1, 2):
+        runs.interleaved(n, "gbm/2d", VARIANTS, nprocs)
+    eff = {}
+    for v in VARIANTS:
+        t1 = median([t.loop for t in runs.get(n, "gbm/2d", v, 1)])
+        t2 = median([t.loop for t in runs.get(n, "gbm/2d", v, 2)])
+        eff[v] = {"np1_s": t1, "np2_s": t2, "efficiency": t1 / (2.0 * t2)}
+    memory = []
+    for disks in s.memory_sizes:
+        for nprocs in (1, 2):
+            t = median_timing(runs.get(disks, "gbm/2d", "every1", nprocs))
+            memory.append(
+                {
+                    "disks": runs.specimen(disks).disks,
+                    "nprocs": nprocs,
+                    "peak_rss_mb_per_rank": t.peak_rss_mb,
+                    "lammps_mb_per_rank": t.lammps_mb,
+                }
+            )
+    # a rank's memory = base + slope x (atoms it owns): fit on the serial runs, predict 2 ranks
+    serial = [m for m in memory if m["nprocs"] == 1]
+    (n_a, r_a), (n_b, r_b) = [(m["disks"], max(m["peak_rss_mb_per_rank"])) for m in serial]
+    slope = (r_b - r_a) / (n_b - n_a)
+    base = r_a - slope * n_a
+    for m in memory:
+        m["predicted_mb_per_rank"] = base + slope * m["disks"] / m["nprocs"]
+    return {
+        "disks": runs.specimen(n).disks,
+        "load_before": load0,
+        "load_after": load_average(),
+        "efficiency": eff,
+        "memory": memory,
+        "memory_fit": {"base_mb": base, "kb_per_disk": 1024.0 * slope},
+    }
+
+
+SCHEME_FLAW_RATE = 4.0e-3  # fast enough to crack the small specimen in a short time
+
+
+def _scheme_case(root: Path):
+    from fracnet.specimen.flaws import Flaw
+    from fracnet.specimen.params import SpecimenParams
+
+    p = SpecimenParams(
+        name="scheme_case",
+        width=0.04,
+        height=0.04,
+        seed=21,
+        box_margin=0.004,
+        flaws=(Flaw(centre=(0.02, 0.02), length=0.01, angle=0.0),),
+    )
+    return cases.specimen(Path(root) / "specimens", "scheme_case", p)
+
+
+def schemes(runs: Runs) -> dict:
+    """``limited`` at the matrix step against ``explicit`` at the crack step of Eq. 19."""
+    from fracnet.network.output import by_id, read_dump, read_thermo
+
+    s = runs.settings
+    spec = _scheme_case(runs.root)
+    dt = 5.0e-8
+    load0 = load_average()
+    variants = {
+        "limited": "scheme limited 0.5 dt auto 0.5",  # k from dt_cm (intact channels)
+        "explicit": "scheme explicit dt auto 0.5",  # k from dt_c (all channels)
+    }
+    out: dict = {"disks": spec.disks, "steps": s.scheme_steps, "dt": dt}
+    for name, kw in variants.items():
+        fix = cases.fluid_fix(spec, 1, kw, rate=SCHEME_FLAW_RATE)
+        outputs = (
+            "compute breaks all gbm/breaks\ncompute pores all pore/local net\n"
+            f"dump pores all local {s.scheme_steps} pores_{name}.dump c_pores[*]\n"
+            "dump_modify pores format float %.17g\n"
+            "thermo_style custom step f_net[1] f_net[4] f_net[6] f_net[11] c_breaks[1]\n"
+            "thermo_modify format float %.17g\n"
+        )
+        deck = cases.mechanics_deck(
+            spec,
+            s.scheme_steps,
+            fluid=fix,
+            dt=dt,
+            thermo=s.scheme_steps,
+            outputs=outputs,
+            warmup=0,
+        )
+        deck = deck.replace("\nrun ", f"\nlog log_{name}.lammps\nrun ", 1)
+        ts = [
+            time_lammps(deck, spec.path, name=f"scheme_{name}.in", timeout=7200)
+            for _ in range(s.scheme_reps)
+        ]
+        th = read_thermo(spec.path / f"log_{name}.lammps")[-1]
+        pores = by_id(read_dump(spec.path / f"pores_{name}.dump")[-1][1])
+        inj = pores[:, 6] == 1
+        out[name] = {
+            "loop_s": median([t.loop for t in ts]),
+            "substeps_last_update": float(th["f_net[11]"][-1]),
+            "broken_channels": float(th["f_net[6]"][-1]),
+            "bond_breaks": float(th["c_breaks[1]"][-1]),
+            "max_pressure_pa": float(th["f_net[4]"][-1]),
+            "injection_pressure_pa": float(np.mean(pores[inj, 3])),
+        }
+    lim, exp = out["limited"], out["explicit"]
+    out["time_ratio_explicit_over_limited"] = exp["loop_s"] / lim["loop_s"]
+    out["crack_difference"] = exp["bond_breaks"] - lim["bond_breaks"]
+    out["injection_pressure_rel_difference"] = (
+        lim["injection_pressure_pa"] - exp["injection_pressure_pa"]
+    ) / exp["injection_pressure_pa"]
+    out["load_before"], out["load_after"] = load0, load_average()
+    return out
+
+
+def generation(runs: Runs) -> dict:
+    """Specimen and pore-network generation of about ``generation_disks`` particles."""
+    import tempfile
+
+    from fracnet.specimen.bench import bench_params
+    from fracnet.specimen.build import generate, write_specimen
+
+    s = runs.settings
+    params = dataclasses.replace(bench_params(s.generation_disks), plots=False)
+    load0 = load_average()
+    stages: list[dict] = []
+
+    def build():
+        spec = generate(params)
+        with tempfile.TemporaryDirectory() as tmp:
+            write_specimen(spec, tmp)
+        stages.append({k: round(v, 3) for k, v in spec.timings.items()})
+        return spec
+
+    times, spec = time_python(build, s.generation_reps)
+    return {
+        "disks": int(len(spec.r)),
+        "pores": int(spec.network.network.n_pores),
+        "seconds": times,
+        "median_s": median(times),
+        "stages_s": stages,
+        "load_before": load0,
+        "load_after": load_average(),
+    }
+
+
+def case_a(runs: Runs, full: bool) -> dict:
+    """Time to solution of case A: the paper's 0.28 s of injection at dt = cases.DT.
+
+    Always measured over ``case_a_check_steps`` steps (every 1 and every 10, 1 and 2 ranks)
+    and extrapolated; with ``full`` the whole run is made on the fastest of them."""
+    s = runs.settings
+    spec = cases.case_a_specimen(runs.root / "specimens")
+    total = int(round(cases.CASE_A_TIME / cases.DT))
+    load0 = load_average()
+    est = {}
+    for every in (1, 10):
+        for nprocs in s.case_a_nprocs:
+            deck = cases.mechanics_deck(
+                spec, s.case_a_check_steps, fluid=cases.fluid_fix(spec, every)
+            )
+            ts = [
+                time_lammps(deck, spec.path, nprocs=nprocs, name=f"caseA_e{every}.in")
+                for _ in range(s.reps)
+            ]
+            per_step = median([t.per_step for t in ts])
+            est[f"every{every}_np{nprocs}"] = {
+                "s_per_step": per_step,
+                "estimate_min": per_step * total / 60.0,
+            }
+    out = {
+        "disks": spec.disks,
+        "pores": spec.pores,
+        "dt": cases.DT,
+        "simulated_s": cases.CASE_A_TIME,
+        "steps": total,
+        "measured_steps": s.case_a_check_steps,
+        "estimates": est,
+        "load_before": load0,
+    }
+    if full:
+        best = min(est, key=lambda k: est[k]["s_per_step"])
+        every, nprocs = int(best.split("_")[0][5:]), int(best.split("_np")[1])
+        deck = cases.mechanics_deck(
+            spec,
+            total,
+            fluid=cases.fluid_fix(spec, every),
+            thermo=max(1, total // 100),
+            outputs="thermo_style custom step time f_net[1] f_net[4] f_net[6] cpuremain\n",
+            warmup=0,
+        )
+        t = time_lammps(deck, spec.path, nprocs=nprocs, name="caseA_full.in", timeout=86400)
+        out["full"] = {"every": every, "nprocs": nprocs, "loop_s": t.loop, "minutes": t.loop / 60}
+    out["load_after"] = load_average()
+    return out

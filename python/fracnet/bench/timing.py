@@ -1,0 +1,232 @@
+"""The one way fracnet times things: LAMMPS runs (loop time, timer breakdown, memory per
+rank) and Python stages, repeated, with medians, and a description of the machine.
+
+Wall times on a shared machine are noisy: every figure records the load average around
+it, and each measurement is the median of several runs.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import re
+import resource
+import statistics
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+
+from fracnet.run import run_lammps
+
+#: sections of the LAMMPS "MPI task timing breakdown" (average over ranks, seconds)
+SECTIONS = ("Pair", "Bond", "Neigh", "Comm", "Output", "Modify", "Other")
+
+
+@dataclass
+class RunTiming:
+    """One LAMMPS run: its loop and what it spent where.
+
+    Attributes
+    ----------
+    loop : float
+        "Loop time" (s): the ``run`` command without its setup.
+    steps, atoms, nprocs : int
+    sections : dict
+        Average seconds per section of the LAMMPS timing breakdown.
+    lammps_mb : float
+        LAMMPS' "Per MPI rank memory allocation", maximum over ranks (MB).
+    peak_rss_mb : list of float
+        Peak resident set size of every rank (MB), from getrusage of its process.
+    """
+
+    loop: float
+    steps: int
+    atoms: int
+    nprocs: int
+    sections: dict[str, float] = field(default_factory=dict)
+    lammps_mb: float = 0.0
+    peak_rss_mb: list[float] = field(default_factory=list)
+
+    @property
+    def per_step(self) -> float:
+        """Seconds per step."""
+        return self.loop / self.steps
+
+    def per_particle_step(self, section: str | None = None) -> float:
+        """Seconds per particle-step of the loop, or of one timer section."""
+        t = self.loop if section is None else self.sections[section]
+        return t / (self.steps * self.atoms)
+
+
+def parse_log(text: str) -> RunTiming:
+    """The timing of the last run in LAMMPS screen/log output."""
+    loops = re.findall(r"Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms", text)
+    if not loops:
+        raise ValueError("no 'Loop time' line in the LAMMPS output")
+    loop, nprocs, steps, atoms = loops[-1]
+    tail = text[text.rfind("Loop time of") :]
+    sections = {}
+    for name in SECTIONS:
+        # min | avg | max columns; "Other" has only the average
+        m = re.search(rf"^{name}\s+\|\s*\S*\s*\|\s*(\S+)\s*\|", tail, re.M)
+        if m:
+            sections[name] = float(m.group(1))
+    mem = re.findall(r"Per MPI rank memory allocation \(min/avg/max\) = \S+ \| \S+ \| (\S+)", text)
+    return RunTiming(
+        loop=float(loop),
+        steps=int(steps),
+        atoms=int(atoms),
+        nprocs=int(nprocs),
+        sections=sections,
+        lammps_mb=float(mem[-1]) if mem else 0.0,
+    )
+
+
+def probe_command(outdir: Path) -> list[str]:
+    """Launcher words that record the peak RSS of each rank into ``outdir/rss.RANK``."""
+    return [sys.executable, "-m", "fracnet.bench.timing", "--rss", str(outdir)]
+
+
+def time_lammps(
+    deck: str,
+    cwd: Path,
+    nprocs: int = 1,
+    name: str = "bench.in",
+    variables: dict[str, object] | None = None,
+    timeout: float | None = None,
+) -> RunTiming:
+    """Write ``deck`` into ``cwd``, run it on ``nprocs`` ranks, return its timing."""
+    cwd = Path(cwd)
+    (cwd / name).write_text(deck)
+    rss_dir = cwd / f"rss_{Path(name).stem}_np{nprocs}"
+    rss_dir.mkdir(exist_ok=True)
+    for old in rss_dir.glob("rss.*"):
+        old.unlink()
+    proc = run_lammps(
+        name,
+        nprocs=nprocs,
+        cwd=cwd,
+        variables=variables,
+        log=None,
+        timeout=timeout,
+        launcher=probe_command(rss_dir),
+    )
+    t = parse_log(proc.stdout)
+    ranks = sorted(rss_dir.glob("rss.*"), key=lambda p: int(p.suffix[1:]))
+    t.peak_rss_mb = [float(p.read_text()) for p in ranks]
+    return t
+
+
+def repeat(fn: Callable[[], RunTiming], reps: int) -> list[RunTiming]:
+    """``fn()`` ``reps`` times."""
+    return [fn() for _ in range(reps)]
+
+
+def median_timing(runs: Sequence[RunTiming]) -> RunTiming:
+    """The run whose loop time is the median (the lower median for an even count)."""
+    ordered = sorted(runs, key=lambda r: r.loop)
+    return ordered[(len(ordered) - 1) // 2]
+
+
+def median(values: Sequence[float]) -> float:
+    return float(statistics.median(values))
+
+
+def time_python(fn: Callable[[], object], reps: int = 1) -> tuple[list[float], object]:
+    """Wall seconds of ``reps`` calls of ``fn`` and the last result."""
+    times, result = [], None
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        result = fn()
+        times.append(time.perf_counter() - t0)
+    return times, result
+
+
+def load_average() -> list[float]:
+    """1, 5 and 15 minute load averages (the machine is shared: report them with figures)."""
+    return [round(v, 2) for v in os.getloadavg()]
+
+
+def machine() -> dict:
+    """CPU model, cores, memory, OS, Python and LAMMPS versions."""
+    info: dict[str, object] = {
+        "cores": os.cpu_count(),
+        "os": platform.platform(),
+        "python": platform.python_version(),
+    }
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                info["cpu"] = line.split(":", 1)[1].strip()
+                break
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemTotal"):
+                info["ram_gib"] = round(int(line.split()[1]) / 2**20, 1)
+                break
+    except OSError:
+        pass
+    try:
+        from fracnet.run import lammps_command
+
+        out = subprocess.run(
+            lammps_command(1) + ["-h"], capture_output=True, text=True, timeout=60
+        ).stdout
+        m = re.search(r"Large-scale Atomic/Molecular Massively Parallel Simulator - (.*)", out)
+        if m:
+            info["lammps"] = m.group(1).strip()
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return info
+
+
+def git_commit(root: Path) -> dict:
+    """Commit of the working tree and whether it has uncommitted changes."""
+
+    def git(*args: str) -> str:
+        return subprocess.run(
+            ["git", *args], cwd=root, capture_output=True, text=True, check=False
+        ).stdout.strip()
+
+    return {
+        "commit": git("rev-parse", "HEAD"),
+        "dirty": bool(git("status", "--porcelain", "--untracked-files=no")),
+    }
+
+
+def now() -> str:
+    return datetime.now(UTC).isoformat(timespec="seconds")
+
+
+def to_json(obj: object) -> object:
+    """Dataclasses and floats as plain JSON values."""
+    if isinstance(obj, RunTiming):
+        return asdict(obj)
+    if isinstance(obj, dict):
+        return {k: to_json(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [to_json(v) for v in obj]
+    if isinstance(obj, float):
+        return float(f"{obj:.6g}")
+    return obj
+
+
+def _rss_probe(argv: list[str]) -> int:
+    """``python -m fracnet.bench.timing --rss DIR cmd ...``: run cmd, write its peak RSS (MB)
+    into DIR/rss.RANK (rank from the MPI launcher's environment), return its exit code."""
+    outdir, cmd = Path(argv[0]), argv[1:]
+    code = subprocess.call(cmd, close_fds=False)  # the MPI launcher's PMI socket
+    peak_kb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    rank = os.environ.get("PMI_RANK", os.environ.get("OMPI_COMM_WORLD_RANK", "0"))
+    (outdir / f"rss.{rank}").write_text(f"{peak_kb / 1024:.1f}\n")
+    return code
+
+
+if __name__ == "__main__":
+    if len(sys.argv) > 2 and sys.argv[1] == "--rss":
+        sys.exit(_rss_probe(sys.argv[2:]))
+    print(json.dumps(machine(), indent=1))

@@ -1,0 +1,122 @@
+"""``make bench`` machinery end to end on tiny sizes (``--quick``): every section runs and
+``results.json`` holds its figures with the commit, the machine and the load.
+
+No figure is checked against a target: benchmarks are not tests.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+
+def finite_positive(x) -> bool:
+    return isinstance(x, int | float) and math.isfinite(x) and x > 0
+
+
+@pytest.mark.mpi
+def test_quick_bench_writes_every_section(tmp_path):
+    out = tmp_path / "results.json"
+    sections = "fluid_cost,bond_cost,parallel,schemes,generation"
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "fracnet.bench",
+            "--quick",
+            "--only",
+            sections,
+            "--out",
+            str(out),
+            "--runs",
+            str(tmp_path / "runs"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    for name in sections.split(","):
+        assert f"== {name}" in proc.stdout
+    doc = json.loads(out.read_text())
+    assert len(doc["commit"]) == 40 and doc["quick"] is True
+    assert doc["machine"]["cores"] >= 1 and "lammps" in doc["machine"]
+    s = doc["sections"]
+    assert set(s) == set(sections.split(","))
+    for sec in s.values():
+        assert len(sec["load_before"]) == 3 and len(sec["load_after"]) == 3
+
+    rows = s["fluid_cost"]["rows"]
+    assert [r["model"] for r in rows] == ["gbm/2d", "bpm/rotational"]
+    for r in rows:
+        assert r["disks"] > 1000 and r["pores"] > 0 and r["channels"] > 0
+        for key in ("nofix_ms_per_step", "every1_ratio", "every10_ratio"):
+            assert finite_positive(r[key]), (key, r[key])
+    for model in ("gbm/2d", "bpm/rotational"):
+        assert finite_positive(s["bond_cost"][model]["bond_ns"])
+    assert finite_positive(s["bond_cost"]["bond_speedup"])
+
+    par = s["parallel"]
+    assert set(par["efficiency"]) == {"nofix", "every1", "every10"}
+    assert all(finite_positive(e["efficiency"]) for e in par["efficiency"].values())
+    mem = par["memory"]
+    assert [(m["nprocs"], len(m["peak_rss_mb_per_rank"])) for m in mem] == [(1, 1), (2, 2)] * 2
+    assert all(finite_positive(x) for m in mem for x in m["peak_rss_mb_per_rank"])
+
+    sch = s["schemes"]
+    assert sch["explicit"]["substeps_last_update"] > sch["limited"]["substeps_last_update"]
+    assert finite_positive(sch["limited"]["injection_pressure_pa"])
+    assert finite_positive(sch["time_ratio_explicit_over_limited"])
+
+    gen = s["generation"]
+    assert gen["disks"] > 1000 and finite_positive(gen["median_s"])
+    assert {"packing", "network", "write"} <= set(gen["stages_s"][0])
+
+    # a second call re-measures one section and keeps the others
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "fracnet.bench",
+            "--quick",
+            "--only",
+            "generation",
+            "--out",
+            str(out),
+            "--runs",
+            str(tmp_path / "runs"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    again = json.loads(out.read_text())["sections"]
+    assert set(again) == set(s) and again["fluid_cost"] == s["fluid_cost"]
+
+
+def test_unknown_section_is_an_error(tmp_path):
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "fracnet.cli",
+            "bench",
+            "--only",
+            "fluid,cost",
+            "--out",
+            str(tmp_path / "r.json"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert proc.returncode == 2
+    assert "--only: unknown section(s) fluid, cost" in proc.stderr
