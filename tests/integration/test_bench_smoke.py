@@ -62,7 +62,7 @@ def test_quick_bench_writes_every_section(tmp_path):
     assert finite_positive(s["bond_cost"]["bond_speedup"])
 
     par = s["parallel"]
-    assert set(par["efficiency"]) == {"nofix", "every1", "every10"}
+    assert set(par["efficiency"]) == {"every1"}  # --quick; nofix and every10 too by default
     assert all(finite_positive(e["efficiency"]) for e in par["efficiency"].values())
     mem = par["memory"]
     assert [(m["nprocs"], len(m["peak_rss_mb_per_rank"])) for m in mem] == [(1, 1), (2, 2)] * 2
@@ -77,15 +77,14 @@ def test_quick_bench_writes_every_section(tmp_path):
     assert gen["disks"] > 1000 and finite_positive(gen["median_s"])
     assert {"packing", "network", "write"} <= set(gen["stages_s"][0])
 
-    # a second call re-measures one section and keeps the others
+    # --full: case A with its consolidation and injection (tiny here), added to the file
     proc = subprocess.run(
         [
             sys.executable,
             "-m",
             "fracnet.bench",
             "--quick",
-            "--only",
-            "generation",
+            "--full",
             "--out",
             str(out),
             "--runs",
@@ -96,9 +95,13 @@ def test_quick_bench_writes_every_section(tmp_path):
         timeout=600,
         check=False,
     )
-    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     again = json.loads(out.read_text())["sections"]
-    assert set(again) == set(s) and again["fluid_cost"] == s["fluid_cost"]
+    assert set(again) == set(s) | {"case_a"} and again["fluid_cost"] == s["fluid_cost"]
+    case = again["case_a"]
+    assert case["disks"] > 500 and case["steps"] == 200
+    assert finite_positive(case["estimates"]["every10_np1"]["estimate_min"])
+    assert case["full"]["every"] == 10 and finite_positive(case["full"]["wall_s"])
 
 
 def test_unknown_section_is_an_error(tmp_path):

@@ -21,6 +21,11 @@ CASE_RATE = 2.0e-5
 DT = 1.0e-7
 #: case A: simulated injection time of the paper's figures (s)
 CASE_A_TIME = 0.28
+#: case A as the cases deck runs it (inputs/case_common.in of the cases work): mechanical
+#: step, fluid update every 10 steps with substeps of 1e-7 s, limited scheme, outer pores
+#: drained (P = 0)
+CASE_A_DT = 5.0e-8
+CASE_A_FLUID = "dt 1e-7 scheme limited 0.5 pressure outer 0"
 
 BOND_MODELS = {
     # bond style: (coefficients file, extra read_data keywords, integrator)
@@ -120,12 +125,26 @@ def bench_specimen(root: Path, disks: int) -> BenchSpecimen:
     return specimen(root, f"square_{disks}", bench_params(disks))
 
 
-def case_a_specimen(root: Path) -> BenchSpecimen:
-    """Case A of the paper (``inputs/specimens/case_A.toml``) with gbm/2d coefficients."""
+def case_a_specimen(root: Path, scale: float = 1.0) -> BenchSpecimen:
+    """Case A of the paper (``inputs/specimens/case_A.toml``) with gbm/2d coefficients;
+    ``scale`` < 1 shrinks the specimen, the flaw lengths and their spacing (quick checks)."""
     from fracnet.specimen.params import load_params
 
     toml = Path(__file__).resolve().parents[3] / "inputs" / "specimens" / "case_A.toml"
-    return specimen(root, "case_A", load_params(toml))
+    params = load_params(toml)
+    if scale != 1.0:
+        params = dataclasses.replace(
+            params,
+            width=params.width * scale,
+            height=params.height * scale,
+            flaws=tuple(
+                dataclasses.replace(
+                    f, centre=(f.centre[0] * scale, f.centre[1] * scale), length=f.length * scale
+                )
+                for f in params.flaws
+            ),
+        )
+    return specimen(root, "case_A" if scale == 1.0 else f"case_A_x{scale:g}", params)
 
 
 def fluid_fix(spec: BenchSpecimen, every: int, extra: str = "", rate: float = CASE_RATE) -> str:

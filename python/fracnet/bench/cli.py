@@ -105,10 +105,14 @@ def table(name: str, result: dict) -> str:
         )
     elif name == "case_a":
         for k, e in result["estimates"].items():
-            out.append(
-                f"{k:12s} {1e3 * e['s_per_step']:.3f} ms/step -> {e['estimate_min']:.1f} min"
-                f" for {result['steps']} steps ({result['disks']} disks)"
-            )
+            line = f"{k:12s} {1e3 * e['s_per_step']:.3f} ms/step"
+            if "estimate_min" in e:
+                line += (
+                    f" -> {e['estimate_min']:.1f} min for {result['steps']} steps + "
+                    f"{result['consolidation_steps']} without fluid"
+                )
+            out.append(line)
+        out.append(f"case A: {result['disks']} disks, dt {result['dt']}, {result['fluid']}")
         if "full" in result:
             f = result["full"]
             out.append(

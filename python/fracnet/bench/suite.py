@@ -41,6 +41,7 @@ class Settings:
     reps: int = 3
     bpm_size: int = 10_000  # bpm/rotational is measured at this size only
     parallel_size: int = 40_000
+    parallel_variants: tuple[str, ...] = ("nofix", "every1", "every10")
     memory_sizes: tuple[int, int] = (10_000, 40_000)
     generation_disks: int = 100_000
     generation_reps: int = 1
@@ -48,6 +49,9 @@ class Settings:
     scheme_reps: int = 3
     case_a_check_steps: int = 2000
     case_a_nprocs: tuple[int, ...] = (1, 2)
+    case_a_time: float = cases.CASE_A_TIME  # simulated injection time of the full run (s)
+    case_a_consolidation: int = 20_000  # steps without fluid before the injection
+    case_a_scale: float = 1.0  # < 1: a smaller case A (quick checks)
 
     @classmethod
     def quick(cls) -> Settings:
@@ -58,11 +62,16 @@ class Settings:
             reps=1,
             bpm_size=1500,
             parallel_size=1500,
+            parallel_variants=("every1",),
             memory_sizes=(1500, 3000),
             generation_disks=2000,
             scheme_steps=200,
             scheme_reps=1,
             case_a_check_steps=100,
+            case_a_nprocs=(1,),
+            case_a_time=1.0e-5,
+            case_a_consolidation=100,
+            case_a_scale=0.4,
         )
 
     def steps_for(self, disks: int) -> int:
@@ -172,9 +181,9 @@ def parallel(runs: Runs) -> dict:
     n = s.parallel_size
     load0 = load_average()
     for nprocs in (1, 2):
-        runs.interleaved(n, "gbm/2d", VARIANTS, nprocs)
+        runs.interleaved(n, "gbm/2d", s.parallel_variants, nprocs)
     eff = {}
-    for v in VARIANTS:
+    for v in s.parallel_variants:
         t1 = median([t.loop for t in runs.get(n, "gbm/2d", v, 1)])
         t2 = median([t.loop for t in runs.get(n, "gbm/2d", v, 2)])
         eff[v] = {"np1_s": t1, "np2_s": t2, "efficiency": t1 / (2.0 * t2)}
@@ -314,51 +323,66 @@ def generation(runs: Runs) -> dict:
 
 
 def case_a(runs: Runs, full: bool) -> dict:
-    """Time to solution of case A: the paper's 0.28 s of injection at dt = cases.DT.
+    """Time to solution of case A: the paper's 0.28 s of injection, as the cases deck runs it
+    (``cases.CASE_A_DT``, fluid every 10 steps with ``cases.CASE_A_FLUID``; every 1 too).
 
-    Always measured over ``case_a_check_steps`` steps (every 1 and every 10, 1 and 2 ranks)
-    and extrapolated; with ``full`` the whole run is made on the fastest of them."""
+    Always measured over ``case_a_check_steps`` steps on 1 and 2 ranks and extrapolated to
+    the 0.28 s; with ``full`` the whole injection is run with the fluid every 10 steps on the
+    faster rank count.  (The cases deck also consolidates the specimen first, 20 000 steps
+    without fluid: included in the estimate at the no-fluid step cost.)"""
     s = runs.settings
-    spec = cases.case_a_specimen(runs.root / "specimens")
-    total = int(round(cases.CASE_A_TIME / cases.DT))
+    spec = cases.case_a_specimen(runs.root / "specimens", s.case_a_scale)
+    dt = cases.CASE_A_DT
+    total = int(round(s.case_a_time / dt))
+    consolidation = s.case_a_consolidation
     load0 = load_average()
     est = {}
-    for every in (1, 10):
+    for every in (None, 1, 10):
         for nprocs in s.case_a_nprocs:
-            deck = cases.mechanics_deck(
-                spec, s.case_a_check_steps, fluid=cases.fluid_fix(spec, every)
-            )
-            ts = [
-                time_lammps(deck, spec.path, nprocs=nprocs, name=f"caseA_e{every}.in")
-                for _ in range(s.reps)
-            ]
-            per_step = median([t.per_step for t in ts])
-            est[f"every{every}_np{nprocs}"] = {
-                "s_per_step": per_step,
-                "estimate_min": per_step * total / 60.0,
-            }
+            fluid = cases.fluid_fix(spec, every, cases.CASE_A_FLUID) if every else None
+            deck = cases.mechanics_deck(spec, s.case_a_check_steps, fluid=fluid, dt=dt)
+            name = f"caseA_{'nofix' if every is None else f'e{every}'}.in"
+            ts = [time_lammps(deck, spec.path, nprocs=nprocs, name=name) for _ in range(s.reps)]
+            key = f"{'nofix' if every is None else f'every{every}'}_np{nprocs}"
+            est[key] = {"s_per_step": median([t.per_step for t in ts])}
+    for key, e in est.items():
+        if key.startswith("nofix"):
+            continue
+        nofix = est["nofix_" + key.split("_")[1]]["s_per_step"]
+        e["estimate_min"] = (e["s_per_step"] * total + nofix * consolidation) / 60.0
     out = {
         "disks": spec.disks,
         "pores": spec.pores,
-        "dt": cases.DT,
-        "simulated_s": cases.CASE_A_TIME,
+        "dt": dt,
+        "fluid": cases.CASE_A_FLUID,
+        "simulated_s": s.case_a_time,
         "steps": total,
+        "consolidation_steps": consolidation,
         "measured_steps": s.case_a_check_steps,
         "estimates": est,
         "load_before": load0,
     }
     if full:
-        best = min(est, key=lambda k: est[k]["s_per_step"])
-        every, nprocs = int(best.split("_")[0][5:]), int(best.split("_np")[1])
-        deck = cases.mechanics_deck(
-            spec,
-            total,
-            fluid=cases.fluid_fix(spec, every),
-            thermo=max(1, total // 100),
-            outputs="thermo_style custom step time f_net[1] f_net[4] f_net[6] cpuremain\n",
-            warmup=0,
+        nprocs = min(s.case_a_nprocs, key=lambda n: est[f"every10_np{n}"]["s_per_step"])
+        # consolidation without fluid, then the injection; damping last (it damps the
+        # fluid and wall forces too, as in the cases deck)
+        deck = cases.mechanics_deck(spec, total, dt=dt, warmup=consolidation)
+        fix = cases.fluid_fix(spec, 10, cases.CASE_A_FLUID)
+        deck = deck.replace(
+            f"\nrun {total}\n",
+            f"\nunfix damp\n{fix}\nfix damp all damping/cundall 0.7 0.7\n"
+            "thermo_style custom step time f_net[1] f_net[4] f_net[6] cpuremain\n"
+            f"thermo {max(1, total // 100)}\nrun {total}\n",
         )
-        t = time_lammps(deck, spec.path, nprocs=nprocs, name="caseA_full.in", timeout=86400)
-        out["full"] = {"every": every, "nprocs": nprocs, "loop_s": t.loop, "minutes": t.loop / 60}
+        (wall,), t = time_python(
+            lambda: time_lammps(deck, spec.path, nprocs=nprocs, name="caseA_full.in", timeout=86400)
+        )
+        out["full"] = {
+            "every": 10,
+            "nprocs": nprocs,
+            "injection_loop_s": t.loop,
+            "wall_s": wall,
+            "minutes": wall / 60,
+        }
     out["load_after"] = load_average()
     return out
