@@ -100,7 +100,8 @@ def test_quick_bench_writes_every_section(tmp_path):
     assert set(again) == set(s) | {"case_a"} and again["fluid_cost"] == s["fluid_cost"]
     case = again["case_a"]
     assert case["disks"] > 500 and case["steps"] == 200
-    assert finite_positive(case["estimates"]["every10_np1"]["estimate_min"])
+    assert finite_positive(case["estimates"]["every10_dt5e-8_np1"]["estimate_min"])
+    assert case["estimates"]["every10_dt1e-7_np1"]["steps"] == 100
     assert case["full"]["every"] == 10 and finite_positive(case["full"]["wall_s"])
 
 

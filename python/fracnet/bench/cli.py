@@ -105,10 +105,10 @@ def table(name: str, result: dict) -> str:
         )
     elif name == "case_a":
         for k, e in result["estimates"].items():
-            line = f"{k:12s} {1e3 * e['s_per_step']:.3f} ms/step"
+            line = f"{k:20s} {1e3 * e['s_per_step']:.3f} ms/step"
             if "estimate_min" in e:
                 line += (
-                    f" -> {e['estimate_min']:.1f} min for {result['steps']} steps + "
+                    f" -> {e['estimate_min']:.1f} min for {e['steps']} steps + "
                     f"{result['consolidation_steps']} without fluid"
                 )
             out.append(line)

@@ -323,33 +323,44 @@ def generation(runs: Runs) -> dict:
 
 
 def case_a(runs: Runs, full: bool) -> dict:
-    """Time to solution of case A: the paper's 0.28 s of injection, as the cases deck runs it
-    (``cases.CASE_A_DT``, fluid every 10 steps with ``cases.CASE_A_FLUID``; every 1 too).
+    """Time to solution of case A: the paper's 0.28 s of injection as the cases deck runs it
+    (``cases.CASE_A_DT`` = 5e-8 s, fluid every 10 steps with ``cases.CASE_A_FLUID``), and
+    with the mechanical step of 1e-7 s (also stable for these coefficients: half the steps).
 
-    Always measured over ``case_a_check_steps`` steps on 1 and 2 ranks and extrapolated to
-    the 0.28 s; with ``full`` the whole injection is run with the fluid every 10 steps on the
-    faster rank count.  (The cases deck also consolidates the specimen first, 20 000 steps
-    without fluid: included in the estimate at the no-fluid step cost.)"""
+    Measured over ``case_a_check_steps`` steps on 1 and 2 ranks (the DEM alone and with the
+    fluid) and extrapolated to the 0.28 s, with the consolidation of the cases deck (20 000
+    steps without fluid) at the DEM's step cost.  With ``full`` the whole run is made, as the
+    cases deck runs it, on the faster rank count."""
     s = runs.settings
     spec = cases.case_a_specimen(runs.root / "specimens", s.case_a_scale)
-    dt = cases.CASE_A_DT
-    total = int(round(s.case_a_time / dt))
     consolidation = s.case_a_consolidation
     load0 = load_average()
+    configs = {  # name: (fluid every, mechanical dt)
+        "dem": (None, cases.CASE_A_DT),
+        "every10_dt5e-8": (10, cases.CASE_A_DT),
+        "every10_dt1e-7": (10, 1.0e-7),
+    }
     est = {}
-    for every in (None, 1, 10):
-        for nprocs in s.case_a_nprocs:
-            fluid = cases.fluid_fix(spec, every, cases.CASE_A_FLUID) if every else None
-            deck = cases.mechanics_deck(spec, s.case_a_check_steps, fluid=fluid, dt=dt)
-            name = f"caseA_{'nofix' if every is None else f'e{every}'}.in"
-            ts = [time_lammps(deck, spec.path, nprocs=nprocs, name=name) for _ in range(s.reps)]
-            key = f"{'nofix' if every is None else f'every{every}'}_np{nprocs}"
-            est[key] = {"s_per_step": median([t.per_step for t in ts])}
+    for _ in range(s.reps):  # rep by rep: a change of load hits every setting alike
+        for name, (every, dt) in configs.items():
+            for nprocs in s.case_a_nprocs:
+                fluid = cases.fluid_fix(spec, every, cases.CASE_A_FLUID) if every else None
+                deck = cases.mechanics_deck(spec, s.case_a_check_steps, fluid=fluid, dt=dt)
+                t = time_lammps(deck, spec.path, nprocs=nprocs, name=f"caseA_{name}.in")
+                est.setdefault(f"{name}_np{nprocs}", {"dt": dt, "runs": []})["runs"].append(
+                    t.per_step
+                )
+    for e in est.values():
+        e["s_per_step"] = median(e.pop("runs"))
     for key, e in est.items():
-        if key.startswith("nofix"):
+        if key.startswith("dem"):
             continue
-        nofix = est["nofix_" + key.split("_")[1]]["s_per_step"]
-        e["estimate_min"] = (e["s_per_step"] * total + nofix * consolidation) / 60.0
+        steps = int(round(s.case_a_time / e["dt"]))
+        dem = est["dem_" + key.split("_")[-1]]["s_per_step"]
+        e["steps"] = steps
+        e["estimate_min"] = (e["s_per_step"] * steps + dem * consolidation) / 60.0
+    dt = cases.CASE_A_DT
+    total = int(round(s.case_a_time / dt))
     out = {
         "disks": spec.disks,
         "pores": spec.pores,
@@ -363,7 +374,7 @@ def case_a(runs: Runs, full: bool) -> dict:
         "load_before": load0,
     }
     if full:
-        nprocs = min(s.case_a_nprocs, key=lambda n: est[f"every10_np{n}"]["s_per_step"])
+        nprocs = min(s.case_a_nprocs, key=lambda n: est[f"every10_dt5e-8_np{n}"]["s_per_step"])
         # consolidation without fluid, then the injection; damping last (it damps the
         # fluid and wall forces too, as in the cases deck)
         deck = cases.mechanics_deck(spec, total, dt=dt, warmup=consolidation)
