@@ -68,7 +68,7 @@ inline double aperture_open(double w, double ac0, double lambda)
 // fluid update: with libm's atan2 that was a fifth of the fix's cost.
 inline double polar_angle(double y, double x)
 {
-#ifdef FRACNET_LIBM_ATAN2
+#ifdef FRACNET_LIBM_ATAN2    // reference build: results bitwise those of the libm version
   if (true) return std::atan2(y, x);
 #endif
   constexpr double C[11] = {-0.019175404711104935, 0.03923044778479309,  -0.050854078345894844,
