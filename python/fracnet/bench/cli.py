@@ -14,13 +14,14 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[3]
 SECTIONS = ("fluid_cost", "bond_cost", "parallel", "schemes", "generation", "case_a")
+EXTRA = ("instructions",)  # on request only (--only): slow
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quick", action="store_true", help="tiny sizes, 1 repetition")
     parser.add_argument("--full", action="store_true", help="case A to the end (0.28 s)")
     parser.add_argument(
-        "--only", default="", help=f"comma-separated sections of: {', '.join(SECTIONS)}"
+        "--only", default="", help=f"comma-separated sections of: {', '.join(SECTIONS + EXTRA)}"
     )
     parser.add_argument("--reps", type=int, default=None, help="repetitions (default 3)")
     parser.add_argument("-o", "--out", type=Path, default=ROOT / "bench" / "results.json")
@@ -103,6 +104,13 @@ def table(name: str, result: dict) -> str:
             f" (runs {', '.join(f'{t:.1f}' for t in result['seconds'])}); stages "
             f"{result['stages_s'][-1]}"
         )
+    elif name == "instructions":
+        for r in result["rows"]:
+            out.append(
+                f"{r['model']:15s} {r['disks']} disks: DEM {r['nofix_per_step'] / 1e6:.2f} M "
+                f"instructions/step, fluid update {r['fluid_update'] / 1e6:.2f} M; every1 "
+                f"{r['every1_ratio']:.3f}x, every10 {r['every10_ratio']:.3f}x (callgrind)"
+            )
     elif name == "case_a":
         for k, e in result["estimates"].items():
             line = f"{k:20s} {1e3 * e['s_per_step']:.3f} ms/step"
@@ -130,7 +138,7 @@ def main(args: argparse.Namespace) -> int:
         settings.reps = settings.scheme_reps = args.reps
     if args.only:
         chosen = [s.strip() for s in args.only.split(",") if s.strip()]
-        bad = [s for s in chosen if s not in SECTIONS]
+        bad = [s for s in chosen if s not in SECTIONS + EXTRA]
         if bad:
             raise ValueError(f"--only: unknown section(s) {', '.join(bad)}")
     else:

@@ -8,7 +8,9 @@
 4. ``schemes``: ``limited`` at the matrix step against ``explicit`` at the crack step (Eq. 19)
    on a small injection case: wall-time ratio, and the differences in cracks and pressure;
 5. ``generation``: specimen and pore-network generation (Python);
-6. ``case_a``: time to solution of the paper's case A (0.28 s simulated), ``--full`` only.
+6. ``case_a``: time to solution of the paper's case A (0.28 s simulated), ``--full`` only;
+7. ``instructions`` (on request): the ratios of section 1 in instructions counted by
+   callgrind, which the load of a shared machine does not change.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ import numpy as np
 from fracnet.bench import cases
 from fracnet.bench.timing import (
     RunTiming,
+    count_instructions,
     load_average,
     median,
     median_timing,
@@ -52,6 +55,9 @@ class Settings:
     case_a_time: float = cases.CASE_A_TIME  # simulated injection time of the full run (s)
     case_a_consolidation: int = 20_000  # steps without fluid before the injection
     case_a_scale: float = 1.0  # < 1: a smaller case A (quick checks)
+    instruction_size: int = 10_000
+    instruction_steps: int = 100
+    instruction_models: tuple[str, ...] = ("gbm/2d",)
 
     @classmethod
     def quick(cls) -> Settings:
@@ -72,6 +78,8 @@ class Settings:
             case_a_time=1.0e-5,
             case_a_consolidation=100,
             case_a_scale=0.4,
+            instruction_size=1500,
+            instruction_steps=20,
         )
 
     def steps_for(self, disks: int) -> int:
@@ -397,3 +405,31 @@ def case_a(runs: Runs, full: bool) -> dict:
         }
     out["load_after"] = load_average()
     return out
+
+
+def instructions(runs: Runs) -> dict:
+    """Section 1's ratios in instructions (callgrind), serial, at ``instruction_size`` disks."""
+    s = runs.settings
+    spec = runs.specimen(s.instruction_size)
+    load0 = load_average()    # recorded, though instruction counts do not depend on it
+    rows = []
+    for model in s.instruction_models:
+        count = {}
+        for v, every in VARIANTS.items():
+            fluid = cases.fluid_fix(spec, every) if every else None
+            deck = cases.mechanics_deck(spec, s.instruction_steps, model=model, fluid=fluid)
+            name = f"cg_{model.replace('/', '_')}_{v}.in"
+            count[v] = count_instructions(deck, spec.path, name)
+        steps = s.instruction_steps + 10  # the warm-up run is counted too
+        rows.append(
+            {
+                "model": model,
+                "disks": spec.disks,
+                "steps": steps,
+                "nofix_per_step": count["nofix"] / steps,
+                "every1_ratio": count["every1"] / count["nofix"],
+                "every10_ratio": count["every10"] / count["nofix"],
+                "fluid_update": (count["every1"] - count["nofix"]) / steps,
+            }
+        )
+    return {"load_before": load0, "load_after": load_average(), "rows": rows}

@@ -122,6 +122,56 @@ def time_lammps(
     return t
 
 
+def count_instructions(deck: str, cwd: Path, name: str = "bench_cg.in") -> float:
+    """Instructions of the LAMMPS loops of ``deck`` (serial), counted by valgrind's callgrind:
+    the inclusive count of ``Verlet::run``, every ``run`` of the deck together.  Repeatable
+    whatever the load of the machine (wall times are not); about 50 times slower than a run.
+    """
+    import shutil
+
+    import lammps
+
+    from fracnet.plugin import plugin_dir
+
+    if not (shutil.which("valgrind") and shutil.which("callgrind_annotate")):
+        raise FileNotFoundError("valgrind and callgrind_annotate are needed (apt install valgrind)")
+    cwd = Path(cwd)
+    (cwd / name).write_text(deck)
+    out = cwd / f"{Path(name).stem}.callgrind"
+    binary = Path(lammps.__file__).parent / "lmp"  # the wheel's binary, not the wrapper
+    env = dict(os.environ, LAMMPS_PLUGIN_PATH=plugin_dir(), OMP_NUM_THREADS="1")
+    env["LD_LIBRARY_PATH"] = os.pathsep.join(
+        [str(Path(sys.executable).parent.parent / "lib"), env.get("LD_LIBRARY_PATH", "")]
+    )
+    subprocess.run(
+        [
+            "valgrind",
+            "--tool=callgrind",
+            f"--callgrind-out-file={out}",
+            str(binary),
+            "-in",
+            name,
+            "-nocite",
+            "-log",
+            "none",
+        ],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        check=True,
+    )
+    report = subprocess.run(
+        ["callgrind_annotate", "--inclusive=yes", "--auto=no", str(out)],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    m = re.search(r"^\s*([\d,]+) \(\s*[\d.]+%\)\s+\S*Verlet::run\(int\)", report, re.M)
+    if not m:
+        raise ValueError(f"no Verlet::run in the callgrind profile {out}")
+    return float(m.group(1).replace(",", ""))
+
+
 def repeat(fn: Callable[[], RunTiming], reps: int) -> list[RunTiming]:
     """``fn()`` ``reps`` times."""
     return [fn() for _ in range(reps)]
