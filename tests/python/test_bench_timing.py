@@ -44,6 +44,7 @@ def test_parse_log_takes_the_last_run():
     assert t.sections["Modify"] == 0.96044
     assert t.sections["Other"] == 0.4077
     assert t.lammps_mb == 47.5
+    assert t.cpu_use == 26.2
     assert t.per_step == pytest.approx(2.50097 / 400)
     assert t.per_particle_step("Bond") == pytest.approx(0.06008 / (400 * 1502))
 
@@ -67,6 +68,7 @@ def test_median_timing_and_json():
             "sections": {},
             "lammps_mb": 0.0,
             "peak_rss_mb": [],
+            "cpu_use": 0.0,
         },
         "x": 0.333333,
         "rows": [[1, 2.0]],

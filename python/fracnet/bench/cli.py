@@ -39,27 +39,30 @@ def table(name: str, result: dict) -> str:
     """Human-readable summary of one section."""
     out = [f"== {name} (load {result.get('load_before')} -> {result.get('load_after')})"]
     if name == "fluid_cost":
-        w = (15, 8, 6, 11, 9, 9, 12)
-        out.append(
-            _row(
-                ("model", "disks", "steps", "DEM ms/step", "every1", "every10", "fluid ns/disk"), w
-            )
+        w = (15, 8, 6, 11, 9, 9, 13, 22)
+        head = (
+            "model",
+            "disks",
+            "steps",
+            "DEM ms/step",
+            "every1",
+            "every10",
+            "fluid ns/disk",
+            "fastest runs: 1 / 10",
         )
+        out.append(_row(head, w))
         for r in result["rows"]:
-            out.append(
-                _row(
-                    (
-                        r["model"],
-                        r["disks"],
-                        r["steps"],
-                        f"{r['nofix_ms_per_step']:.3f}",
-                        f"{r['every1_ratio']:.3f}x",
-                        f"{r['every10_ratio']:.3f}x",
-                        f"{r['fluid_update_ns_per_disk']:.0f}",
-                    ),
-                    w,
-                )
+            cells = (
+                r["model"],
+                r["disks"],
+                r["steps"],
+                f"{r['nofix_ms_per_step']:.3f}",
+                f"{r['every1_ratio']:.3f}x",
+                f"{r['every10_ratio']:.3f}x",
+                f"{r['fluid_update_ns_per_disk']:.0f}",
+                f"{r['every1_ratio_min']:.3f}x / {r['every10_ratio_min']:.3f}x",
             )
+            out.append(_row(cells, w))
     elif name == "bond_cost":
         for m in ("gbm/2d", "bpm/rotational"):
             out.append(
@@ -74,7 +77,8 @@ def table(name: str, result: dict) -> str:
         for v, e in result["efficiency"].items():
             out.append(
                 f"{v:8s} 1 rank {e['np1_s']:.3f} s, 2 ranks {e['np2_s']:.3f} s, "
-                f"efficiency {e['efficiency']:.3f}  ({result['disks']} disks)"
+                f"efficiency {e['efficiency']:.3f} (fastest runs {e['efficiency_min']:.3f}; "
+                f"2-rank CPU use {e['cpu_use_np2']} %; {result['disks']} disks)"
             )
         for m in result["memory"]:
             rss = ", ".join(f"{x:.0f}" for x in m["peak_rss_mb_per_rank"])

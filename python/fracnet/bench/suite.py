@@ -138,6 +138,7 @@ def fluid_cost(runs: Runs) -> dict:
         runs.interleaved(disks, model, VARIANTS)
         spec = runs.specimen(disks)
         med = {v: median([t.loop for t in runs.get(disks, model, v)]) for v in VARIANTS}
+        best = {v: min(t.loop for t in runs.get(disks, model, v)) for v in VARIANTS}
         mod = {
             v: median([t.sections.get("Modify", 0.0) for t in runs.get(disks, model, v)])
             for v in VARIANTS
@@ -155,6 +156,9 @@ def fluid_cost(runs: Runs) -> dict:
                 "every10_ms_per_step": _ms(med["every10"] / steps),
                 "every1_ratio": med["every1"] / med["nofix"],
                 "every10_ratio": med["every10"] / med["nofix"],
+                # the same from the fastest run of each (the least disturbed by other jobs)
+                "every1_ratio_min": best["every1"] / best["nofix"],
+                "every10_ratio_min": best["every10"] / best["nofix"],
                 # the fix alone: Modify time over the Modify time of the other fixes
                 "fluid_update_ms": _ms((mod["every1"] - mod["nofix"]) / steps),
                 "fluid_update_ns_per_disk": 1e9
@@ -162,6 +166,7 @@ def fluid_cost(runs: Runs) -> dict:
                 / steps
                 / spec.disks,
                 "runs": {v: [t.loop for t in runs.get(disks, model, v)] for v in VARIANTS},
+                "cpu_use": {v: [t.cpu_use for t in runs.get(disks, model, v)] for v in VARIANTS},
             }
         )
     return {"load_before": load0, "load_after": load_average(), "reps": s.reps, "rows": rows}
@@ -192,9 +197,16 @@ def parallel(runs: Runs) -> dict:
         runs.interleaved(n, "gbm/2d", s.parallel_variants, nprocs)
     eff = {}
     for v in s.parallel_variants:
-        t1 = median([t.loop for t in runs.get(n, "gbm/2d", v, 1)])
-        t2 = median([t.loop for t in runs.get(n, "gbm/2d", v, 2)])
-        eff[v] = {"np1_s": t1, "np2_s": t2, "efficiency": t1 / (2.0 * t2)}
+        r1, r2 = runs.get(n, "gbm/2d", v, 1), runs.get(n, "gbm/2d", v, 2)
+        t1, t2 = median([t.loop for t in r1]), median([t.loop for t in r2])
+        b1, b2 = min(t.loop for t in r1), min(t.loop for t in r2)
+        eff[v] = {
+            "np1_s": t1,
+            "np2_s": t2,
+            "efficiency": t1 / (2.0 * t2),
+            "efficiency_min": b1 / (2.0 * b2),  # fastest runs
+            "cpu_use_np2": [t.cpu_use for t in r2],
+        }
     memory = []
     for disks in s.memory_sizes:
         for nprocs in (1, 2):
@@ -411,7 +423,7 @@ def instructions(runs: Runs) -> dict:
     """Section 1's ratios in instructions (callgrind), serial, at ``instruction_size`` disks."""
     s = runs.settings
     spec = runs.specimen(s.instruction_size)
-    load0 = load_average()    # recorded, though instruction counts do not depend on it
+    load0 = load_average()  # recorded, though instruction counts do not depend on it
     rows = []
     for model in s.instruction_models:
         count = {}

@@ -42,6 +42,8 @@ class RunTiming:
         LAMMPS' "Per MPI rank memory allocation", maximum over ranks (MB).
     peak_rss_mb : list of float
         Peak resident set size of every rank (MB), from getrusage of its process.
+    cpu_use : float
+        LAMMPS' "% CPU use" of the loop: well below 100 when other jobs took the cores.
     """
 
     loop: float
@@ -51,6 +53,7 @@ class RunTiming:
     sections: dict[str, float] = field(default_factory=dict)
     lammps_mb: float = 0.0
     peak_rss_mb: list[float] = field(default_factory=list)
+    cpu_use: float = 0.0
 
     @property
     def per_step(self) -> float:
@@ -76,6 +79,7 @@ def parse_log(text: str) -> RunTiming:
         m = re.search(rf"^{name}\s+\|\s*\S*\s*\|\s*(\S+)\s*\|", tail, re.M)
         if m:
             sections[name] = float(m.group(1))
+    cpu = re.search(r"^(\S+)% CPU use with", tail, re.M)
     mem = re.findall(r"Per MPI rank memory allocation \(min/avg/max\) = \S+ \| \S+ \| (\S+)", text)
     return RunTiming(
         loop=float(loop),
@@ -84,6 +88,7 @@ def parse_log(text: str) -> RunTiming:
         nprocs=int(nprocs),
         sections=sections,
         lammps_mb=float(mem[-1]) if mem else 0.0,
+        cpu_use=float(cpu.group(1)) if cpu else 0.0,
     )
 
 
