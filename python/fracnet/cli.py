@@ -20,6 +20,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     ),
     "analyse": ("fracnet.analysis.cli", "figures and a JSON summary of a run directory"),
     "case": ("fracnet.cases.cli", "set up, run and summarise the two-flaw cases A, B, C"),
+    "bench": ("fracnet.bench.cli", "performance figures (make bench): tables and results.json"),
 }
 
 

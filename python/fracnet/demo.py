@@ -13,7 +13,6 @@ printed.
 from __future__ import annotations
 
 import argparse
-import os
 import time
 from pathlib import Path
 
@@ -54,9 +53,6 @@ def main(args: argparse.Namespace) -> int:
     if args.t_end <= 0 or args.rate <= 0 or args.frames < 1 or args.np < 1:
         raise ValueError("t-end, rate, frames and np must be positive")
     out = Path(args.out).resolve()
-    # MPICH busy-polls; throttling keeps an oversubscribed machine responsive
-    os.environ.setdefault("MPIR_CVAR_CH4_PROGRESS_THROTTLE", "1")
-    os.environ.setdefault("MPIR_CVAR_CH4_PROGRESS_THROTTLE_NO_PROGRESS_COUNT", "16")
     variables = dict(DEMO_VARIABLES)
     variables.update(run_dir=out, t_end=args.t_end, Q=args.rate, dump_dt=args.t_end / args.frames)
     print(

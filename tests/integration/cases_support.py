@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from fracnet.cases.setup import REPO
-from fracnet.run import run_lammps
+from fracnet.run import MPICH_ENV, run_lammps
 
 SMALL = {
     "size": 0.05,
@@ -25,10 +25,7 @@ SMALL = {
     "thermo_dt": 2e-6,
 }
 T_END = 4e-5  # 800 injection steps of 5e-8 s
-MPI_ENV = {
-    "MPIR_CVAR_CH4_PROGRESS_THROTTLE": "1",
-    "MPIR_CVAR_CH4_PROGRESS_THROTTLE_NO_PROGRESS_COUNT": "16",
-}
+MPI_ENV = MPICH_ENV  # for the commands the tests start without run_lammps
 SPECIMEN_FILES = (
     "specimen.data", "network.txt", "joints.txt", "coefficients.in", "specimen.json",
     "case.in", "case.json",

@@ -68,8 +68,11 @@ def analyse(run_dir: Path, nprocs: int) -> float:
     cmd = [sys.executable, "-m", "fracnet.cli", "analyse", str(run_dir), "--vtk"]
     if nprocs > 1:
         cmd = [str(Path(sys.executable).parent / "mpirun"), "-np", str(nprocs), *cmd]
+    from fracnet.run import MPICH_ENV
+
     t0 = time.perf_counter()
-    proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    env = {**MPICH_ENV, **os.environ}  # throttled MPICH polling unless the user set it
+    proc = subprocess.run(cmd, capture_output=True, text=True, check=False, env=env)
     if proc.returncode != 0:
         raise RuntimeError(f"fracnet analyse {run_dir} failed:\n{proc.stdout}{proc.stderr}")
     return time.perf_counter() - t0
@@ -83,8 +86,6 @@ def run_cases(args: argparse.Namespace) -> int:
         check_case(c)
     if args.np < 1:
         raise ValueError(f"np: must be >= 1, got {args.np}")
-    os.environ.setdefault("MPIR_CVAR_CH4_PROGRESS_THROTTLE", "1")
-    os.environ.setdefault("MPIR_CVAR_CH4_PROGRESS_THROTTLE_NO_PROGRESS_COUNT", "16")
     out = args.out or (REPO / "out" / ("cases-quick" if args.quick else "cases"))
     variables: dict = dict(QUICK_VARIABLES) if args.quick else {}
     if args.t_end is not None:
