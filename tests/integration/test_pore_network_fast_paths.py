@@ -14,25 +14,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from pore_network_cases import R, mechanics, outputs, run_deck, system, write_case
+from specimen_support import deck_head, write_generated_specimen
 
 from fracnet.analysis.dumps import read_dump, read_thermo, rows
 from fracnet.network.lattice import triangular_block
 from fracnet.run import run_lammps
-from fracnet.specimen.build import generate, write_specimen
-from fracnet.specimen.flaws import Flaw
-from fracnet.specimen.params import SpecimenParams
 
-SPECIMEN_DECK = """\
-units si
-dimension 2
-boundary f f p
-atom_style bpm/sphere
-newton on off
-comm_modify vel yes cutoff 0.012
-read_data specimen.data extra/bond/types 5
-include coefficients.in
-neighbor 2.0e-4 bin
-timestep 5.0e-8
+SPECIMEN_DECK = (
+    deck_head(5.0e-8, ghost_cutoff=0.012)
+    + """\
 fix walls all servo/wall x servo 1e6 y servo 1e6 kn 1e11 gain 0.5 vmax 0.5
 fix integrate all nve/sphere disc
 fix plane all enforce2d
@@ -49,22 +39,13 @@ thermo_modify format float %.17g
 thermo 50
 run 300
 """
+)
 
 
 @pytest.fixture(scope="module")
 def specimen(tmp_path_factory):
     out = tmp_path_factory.mktemp("fast_paths")
-    p = SpecimenParams(
-        name="fast",
-        width=0.04,
-        height=0.04,
-        seed=21,
-        box_margin=0.004,
-        plots=False,
-        bond_model="gbm/2d",
-        flaws=(Flaw(centre=(0.02, 0.02), length=0.01, angle=0.0),),
-    )
-    write_specimen(generate(p), out)
+    write_generated_specimen(out)
     (out / "in.fast").write_text(SPECIMEN_DECK)
     return out
 

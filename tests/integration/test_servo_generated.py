@@ -6,22 +6,14 @@ specimen from rest to 1 MPa, then holds it.
 """
 
 import numpy as np
+from specimen_support import deck_head, write_generated_specimen
 
 from fracnet.analysis.dumps import read_thermo
 from fracnet.run import run_lammps
-from fracnet.specimen.build import generate, write_specimen
-from fracnet.specimen.params import SpecimenParams
 
-DECK = """\
-units si
-dimension 2
-boundary f f p
-atom_style bpm/sphere
-newton on off
-read_data specimen.data extra/bond/types 5
-include coefficients.in
-neighbor 2.0e-4 bin
-timestep 2.0e-8
+DECK = (
+    deck_head(2.0e-8)
+    + """\
 fix walls all servo/wall x servo 1e6 y servo 1e6 kn 1e11 gain 0.5 vmax 0.5
 fix integrate all nve/sphere disc
 fix plane all enforce2d
@@ -32,15 +24,11 @@ thermo_modify format float %.15g
 thermo 250
 run 12000
 """
+)
 
 
 def test_servo_holds_one_megapascal_on_a_generated_specimen(tmp_path):
-    spec = generate(
-        SpecimenParams(
-            name="servo", width=0.04, height=0.04, seed=21, plots=False, box_margin=0.005
-        )
-    )
-    write_specimen(spec, tmp_path)
+    write_generated_specimen(tmp_path, flaw_angle=None, box_margin=0.005)
     (tmp_path / "in.servo").write_text(DECK)
     run_lammps("in.servo", cwd=tmp_path, timeout=600)
     t = read_thermo(tmp_path / "log.lammps")[-1]

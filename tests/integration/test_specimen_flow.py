@@ -8,25 +8,15 @@ become broken channels; 1 and 2 ranks agree.
 
 import numpy as np
 import pytest
+from specimen_support import deck_head, write_generated_specimen
 
 from fracnet.analysis.dumps import read_dump, read_thermo, rows
 from fracnet.network.geometry import pore_areas
 from fracnet.run import run_lammps
-from fracnet.specimen.build import generate, write_specimen
-from fracnet.specimen.flaws import Flaw
-from fracnet.specimen.params import SpecimenParams
 
-DECK = """\
-units si
-dimension 2
-boundary f f p
-atom_style bpm/sphere
-newton on off
-comm_modify vel yes cutoff 0.012
-read_data specimen.data extra/bond/types 5
-include coefficients.in
-neighbor 2.0e-4 bin
-timestep 5.0e-8
+DECK = (
+    deck_head(5.0e-8, ghost_cutoff=0.012)
+    + """\
 fix integrate all nve/sphere disc
 fix plane all enforce2d
 fix net all pore/network network.txt inject flaw1 2.0e-3 every 5 dt 1.0e-7
@@ -40,23 +30,13 @@ thermo_modify format float %.17g
 thermo 100
 run 400
 """
+)
 
 
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("specimen_flow")
-    p = SpecimenParams(
-        name="flow",
-        width=0.04,
-        height=0.04,
-        seed=21,
-        box_margin=0.004,
-        plots=False,
-        bond_model="gbm/2d",
-        flaws=(Flaw(centre=(0.02, 0.02), length=0.01, angle=0.0),),
-    )
-    spec = generate(p)
-    write_specimen(spec, out)
+    spec = write_generated_specimen(out)
     (out / "in.flow").write_text(DECK)
     return out, spec
 

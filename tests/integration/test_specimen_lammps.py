@@ -5,22 +5,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from specimen_support import deck_head, write_generated_specimen
 
 from fracnet.run import run_lammps
-from fracnet.specimen.build import generate, write_specimen
-from fracnet.specimen.flaws import Flaw
-from fracnet.specimen.params import SpecimenParams
 
-DECK = """\
-units si
-dimension 2
-boundary f f p
-atom_style bpm/sphere
-newton on off
-read_data specimen.data
-include coefficients.in
-neighbor 2.0e-4 bin
-timestep 5.0e-8
+DECK = (
+    deck_head(5.0e-8, gbm=False)
+    + """\
 fix integrate all nve/bpm/sphere disc
 fix plane all enforce2d
 compute bl all property/local batom1 batom2 btype
@@ -39,23 +30,15 @@ thermo 100
 run 200
 print "FINAL ke $(ke:%.15g) bonds ${nb}"
 """
+)
 
 
 @pytest.fixture(scope="module")
 def specimen_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("lmp_specimen")
-    p = SpecimenParams(
-        name="lmp",
-        width=0.04,
-        height=0.04,
-        seed=21,
-        box_margin=0.005,
-        plots=False,
-        bond_model="bpm/rotational",
-        flaws=(Flaw(centre=(0.02, 0.02), length=0.01, angle=60.0),),
+    spec = write_generated_specimen(
+        out, bond_model="bpm/rotational", flaw_angle=60.0, box_margin=0.005
     )
-    spec = generate(p)
-    write_specimen(spec, out)
     (out / "in.specimen").write_text(DECK)
     return out, spec
 
@@ -103,16 +86,9 @@ def test_one_and_two_ranks_agree(specimen_dir):
     assert two[0] == pytest.approx(one[0], rel=1e-12)
 
 
-GBM_DECK = """\
-units si
-dimension 2
-boundary f f p
-atom_style bpm/sphere
-newton on off
-read_data specimen.data extra/bond/types 5
-include coefficients.in
-neighbor 2.0e-4 bin
-timestep 2.0e-8
+GBM_DECK = (
+    deck_head(2.0e-8)
+    + """\
 fix integrate all nve/sphere disc
 fix plane all enforce2d
 fix damp all damping/cundall 0.7 0.7
@@ -125,23 +101,13 @@ thermo 100
 run 200
 print "FINAL ke $(ke:%.15g) bonds ${nb}"
 """
+)
 
 
 @pytest.fixture(scope="module")
 def gbm_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("lmp_gbm")
-    p = SpecimenParams(
-        name="gbm",
-        width=0.04,
-        height=0.04,
-        seed=21,
-        box_margin=0.005,
-        plots=False,
-        bond_model="gbm/2d",
-        flaws=(Flaw(centre=(0.02, 0.02), length=0.01, angle=60.0),),
-    )
-    spec = generate(p)
-    write_specimen(spec, out)
+    spec = write_generated_specimen(out, flaw_angle=60.0, box_margin=0.005)
     (out / "in.gbm").write_text(GBM_DECK)
     return out, spec
 
