@@ -15,6 +15,8 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "specimen": ("fracnet.specimen.cli", "generate a GBM specimen and its pore network"),
     # "demo": ("fracnet.demo", "run the small built-in injection case and plot it"),
     "analyse": ("fracnet.analysis.cli", "figures and a JSON summary of a run directory"),
+    "lab": ("fracnet.lab.cli", "virtual laboratory tests: UCS, direct tension, Brazilian"),
+    "calibrate": ("fracnet.lab.calibrate", "calibrate micro-parameters against Table 1"),
 }
 
 

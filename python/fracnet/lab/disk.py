@@ -1,0 +1,122 @@
+"""A Brazilian-test disk cut from a generated (rectangular) specimen.
+
+The generator builds rectangles; the disk keeps the particles whose centres lie within
+``radius - r_i`` of the centre (whole particles inside the circle), their bonds and the
+joint normals of their grain-boundary bonds, renumbered ``1..N`` in the original order.
+Grains and minerals are those of the parent specimen, so a disk cut from a large square
+has the same microstructure statistics; the pore network is not carried over (the
+Brazilian test is purely mechanical).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from fracnet.specimen.datafile import read_data, write_data
+from fracnet.specimen.joints import Joints, read_joints, write_joints
+
+
+def cut_disk(
+    specimen_dir: str | Path,
+    out_dir: str | Path,
+    diameter: float | None = None,
+    centre: tuple[float, float] | None = None,
+) -> dict:
+    """Write ``specimen.data``, ``joints.txt`` and ``disk.json`` of a disk into ``out_dir``.
+
+    Parameters
+    ----------
+    specimen_dir : path
+        A generator output directory (``specimen.data``, ``joints.txt``).
+    diameter : float, optional
+        Disk diameter (m); default: the largest that fits the particle extent.
+    centre : (x, y), optional
+        Default: the centre of the particle extent.
+
+    Returns
+    -------
+    dict
+        The summary written to ``disk.json`` (diameter, centre, counts).
+    """
+    src = Path(specimen_dir)
+    data = read_data(src / "specimen.data")
+    joints = read_joints(src / "joints.txt")
+    x, r = data.x, data.radius
+    lo = (x - r[:, None]).min(axis=0)
+    hi = (x + r[:, None]).max(axis=0)
+    if centre is None:
+        centre = tuple(0.5 * (lo + hi))
+    c = np.asarray(centre, dtype=float)
+    if c.shape != (2,) or not np.isfinite(c).all():
+        raise ValueError(f"centre: must be two finite numbers, got {centre!r}")
+    if diameter is None:
+        diameter = float(min(c[0] - lo[0], hi[0] - c[0], c[1] - lo[1], hi[1] - c[1])) * 2.0
+    if not diameter > 4.0 * r.max():
+        raise ValueError(
+            f"diameter: must exceed 4 particle radii ({4 * r.max():.3g} m), got {diameter}"
+        )
+    radius = 0.5 * diameter
+    if (
+        c[0] - radius < lo[0] - 1e-12
+        or c[0] + radius > hi[0] + 1e-12
+        or c[1] - radius < lo[1] - 1e-12
+        or c[1] + radius > hi[1] + 1e-12
+    ):
+        raise ValueError(
+            f"diameter: a disk of {diameter} m at {tuple(c)} does not fit the specimen "
+            f"[{lo[0]:.4g}, {hi[0]:.4g}] x [{lo[1]:.4g}, {hi[1]:.4g}]"
+        )
+    keep = np.hypot(*(x - c).T) + r <= radius
+    new_id = np.zeros(len(r) + 1, np.int64)  # old atom ID -> new ID (0 = dropped)
+    new_id[1:][keep] = np.arange(1, keep.sum() + 1)
+    b = data.bonds  # atom IDs
+    kb = (new_id[b[:, 0]] > 0) & (new_id[b[:, 1]] > 0)
+    bonds0 = new_id[b[kb]] - 1  # 0-based indices for write_data
+    jp = joints.pairs
+    kj = (new_id[jp[:, 0]] > 0) & (new_id[jp[:, 1]] > 0)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    margin = 0.1 * radius
+    box = tuple(
+        float(v)
+        for v in (
+            c[0] - radius - margin,
+            c[0] + radius + margin,
+            c[1] - radius - margin,
+            c[1] + radius + margin,
+            data.box[4],
+            data.box[5],
+        )
+    )
+    write_data(
+        out / "specimen.data",
+        f"fracnet Brazilian disk D = {diameter!r} m cut from {src.name}",
+        x[keep],
+        r[keep],
+        data.molecule[keep],
+        data.atom_type[keep],
+        data.density[keep],
+        bonds0,
+        data.bond_type[kb],
+        box,
+        data.n_atom_types,
+        data.n_bond_types,
+    )
+    write_joints(
+        Joints(new_id[jp[kj]], joints.normals[kj]),
+        out / "joints.txt",
+        comment=f"Brazilian disk D = {diameter!r} m cut from {src.name}",
+    )
+    summary = {
+        "diameter": float(diameter),
+        "centre": [float(c[0]), float(c[1])],
+        "particles": int(keep.sum()),
+        "bonds": int(kb.sum()),
+        "joints": int(kj.sum()),
+        "parent": str(src.resolve()),
+    }
+    (out / "disk.json").write_text(json.dumps(summary, indent=1) + "\n")
+    return summary

@@ -1,0 +1,246 @@
+"""Macro-properties of a laboratory run (paper Sect. 3.2, Table 1).
+
+Inputs are the deck outputs: ``curve.txt`` (one row every few hundred steps: time, step,
+stress, strains, platen force, cumulative crack counts) and ``cracks.dump`` (the break
+records of ``compute gbm/breaks``, docs/bonds.md section 5). Sign conventions are those of
+:mod:`fracnet.analysis.labtests`: compression positive in compression tests, tension
+positive in the tension test, lateral strain with the axial strain's convention.
+
+* E, nu: plane strain, secant from the first row to half the peak
+  (:func:`fracnet.analysis.labtests.moduli_to_half_peak`), with the platen strain (PFC's
+  wall-based strain, the primary value) and with the gauge strain (two bands at 1/4 and
+  3/4 of the height), lateral strain from two strips along the free sides;
+* strength: the peak stress (UCS, direct tensile strength) or, for the Brazilian test,
+  2 F_max / (pi D t);
+* cracks: counts by mode (tensile, shear) and kind (intra-grain parallel bond, grain
+  boundary smooth joint) at the peak and at the end.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from fracnet.analysis.cracks import count_cracks
+from fracnet.analysis.labtests import find_peak, moduli_to_half_peak
+
+#: Columns of the break records of ``compute gbm/breaks`` (docs/bonds.md, section 5).
+CRACK_COLUMNS = (
+    "time",
+    "step",
+    "id1",
+    "id2",
+    "x",
+    "y",
+    "angle",
+    "mode",
+    "kind",
+    "flaw",
+    "type",
+    "sigma",
+    "tau",
+    "width",
+)
+#: Codes of the break records.
+MODE_TENSILE, MODE_SHEAR = 1, 2
+KIND_INTRA, KIND_BOUNDARY = 1, 2
+
+#: Moving-average window of the peak search (rows of ``curve.txt``).
+PEAK_SMOOTHING = 3
+
+
+def read_curve(path: str | Path) -> np.ndarray:
+    """Read ``curve.txt``: a structured array with the columns named by its ``# time`` line."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"curve: {str(path)!r} does not exist")
+    names = None
+    rows = []
+    for k, line in enumerate(path.read_text().splitlines(), start=1):
+        s = line.strip()
+        if not s:
+            continue
+        if s.startswith("#"):
+            words = s[1:].split()
+            if words[:2] == ["time", "step"]:
+                names = words
+            continue
+        if names is None:
+            raise ValueError(f"{path}:{k}: data before the '# time step ...' header line")
+        values = s.split()
+        if len(values) != len(names):
+            raise ValueError(f"{path}:{k}: {len(values)} values, header has {len(names)}")
+        try:
+            rows.append(tuple(float(v) for v in values))
+        except ValueError:
+            raise ValueError(f"{path}:{k}: not a number in {s!r}") from None
+    if names is None:
+        raise ValueError(f"{path}: no '# time step ...' header line")
+    if len(rows) < 2:
+        raise ValueError(f"{path}: {len(rows)} data rows, need at least 2")
+    return np.array(rows, dtype=[(n, float) for n in names])
+
+
+def read_cracks(path: str | Path) -> np.ndarray:
+    """Break records of ``cracks.dump`` as a structured array with :data:`CRACK_COLUMNS`."""
+    from fracnet.analysis.dumps import read_dump
+
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"cracks: {str(path)!r} does not exist")
+    frames = read_dump(path)
+    frame = frames[-1]
+    if len(frame.columns) != len(CRACK_COLUMNS):
+        raise ValueError(
+            f"{path}: {len(frame.columns)} columns, expected the {len(CRACK_COLUMNS)} of "
+            "compute gbm/breaks"
+        )
+    out = np.zeros(len(frame.data), dtype=[(n, float) for n in CRACK_COLUMNS])
+    for name, col in zip(CRACK_COLUMNS, frame.columns, strict=True):
+        out[name] = frame.data[col]
+    return out
+
+
+def crack_table(cracks: np.ndarray, t_max: float = math.inf) -> dict[str, int]:
+    """Counts by mode and kind of the records with ``time <= t_max``.
+
+    Keys of :func:`fracnet.analysis.cracks.count_cracks` (``total``, ``tensile``,
+    ``shear``, ``intra``, ``boundary``, ``intra_tensile``, ...) plus
+    ``intra_shear_under_tension``: parallel bonds that failed in shear while their normal
+    stress was tensile (Table 2's envelope c - sigma tan(phi) reaches zero below the
+    tensile strength, docs/bonds.md).
+    """
+    sel = cracks[cracks["time"] <= t_max]
+    mode = sel["mode"].astype(int)
+    kind = sel["kind"].astype(int)
+    out = count_cracks(mode, kind)
+    out["intra_shear_under_tension"] = int(
+        np.sum((mode == MODE_SHEAR) & (kind == KIND_INTRA) & (sel["sigma"] > 0))
+    )
+    return {k: int(v) for k, v in out.items()}
+
+
+@dataclass
+class LabResult:
+    """Macro-properties of one laboratory test (SI units)."""
+
+    test: str
+    strength: float  # UCS, direct tensile or Brazilian tensile strength (Pa)
+    strain_at_peak: float
+    time_at_peak: float
+    post_peak: bool  # the stress dropped after the peak (the test reached failure)
+    E: float = math.nan  # plane-strain corrected, platen strain (Pa)
+    nu: float = math.nan
+    E_2d: float = math.nan
+    nu_2d: float = math.nan
+    E_gauge: float = math.nan  # same with the gauge (extensometer) axial strain
+    nu_gauge: float = math.nan
+    cracks_at_peak: dict = field(default_factory=dict)
+    cracks_final: dict = field(default_factory=dict)
+    rows: int = 0
+    steps: int = 0
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        return {
+            k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in d.items()
+        }
+
+
+def _moduli(curve: np.ndarray, axial: str, peak) -> tuple[float, float, float, float]:
+    lateral = curve["eps_lateral"] if "eps_lateral" in curve.dtype.names else None
+    m = moduli_to_half_peak(curve[axial], curve["stress"], lateral, peak=peak)
+    return m.E, m.nu, m.E_2d, m.nu_2d
+
+
+def analyse_curve(
+    test: str,
+    curve: np.ndarray,
+    cracks: np.ndarray | None = None,
+    diameter: float | None = None,
+    thickness: float = 1.0,
+) -> LabResult:
+    """E, nu, strength and crack counts of a laboratory run.
+
+    Parameters
+    ----------
+    test : {"ucs", "tension", "brazilian"}
+    curve : structured array of :func:`read_curve`
+    cracks : structured array of :func:`read_cracks`, optional
+    diameter : float
+        Disk diameter of the Brazilian test (m).
+    """
+    if test not in ("ucs", "tension", "brazilian"):
+        raise ValueError(f"test: unknown laboratory test {test!r}")
+    for name in ("time", "step", "stress", "eps_axial"):
+        if name not in curve.dtype.names:
+            raise ValueError(f"curve: column {name!r} missing")
+    if test == "brazilian":
+        if diameter is None or not diameter > 0:
+            raise ValueError(
+                f"diameter: the Brazilian test needs the disk diameter, got {diameter}"
+            )
+        if "force" not in curve.dtype.names:
+            raise ValueError("curve: column 'force' missing")
+        stress = 2.0 * curve["force"] / (math.pi * diameter * thickness)
+    else:
+        stress = curve["stress"]
+    peak = find_peak(curve["eps_axial"], stress, smooth=PEAK_SMOOTHING)
+    res = LabResult(
+        test=test,
+        strength=peak.stress,
+        strain_at_peak=peak.strain,
+        time_at_peak=float(curve["time"][peak.index]),
+        post_peak=peak.post_peak,
+        rows=len(curve),
+        steps=int(curve["step"][-1]),
+    )
+    if test != "brazilian":
+        res.E, res.nu, res.E_2d, res.nu_2d = _moduli(curve, "eps_axial", peak)
+        if "eps_gauge" in curve.dtype.names:
+            res.E_gauge, res.nu_gauge, _, _ = _moduli(curve, "eps_gauge", peak)
+    if cracks is not None:
+        res.cracks_at_peak = crack_table(cracks, res.time_at_peak)
+        res.cracks_final = crack_table(cracks)
+    elif "cracks" in curve.dtype.names:
+        k = peak.index
+        res.cracks_at_peak = {
+            n: int(curve[n][k]) for n in ("cracks", "tensile", "shear", "intra", "boundary")
+        }
+        res.cracks_final = {
+            n: int(curve[n][-1]) for n in ("cracks", "tensile", "shear", "intra", "boundary")
+        }
+    return res
+
+
+def analyse_run(run_dir: str | Path, test: str, diameter: float | None = None) -> LabResult:
+    """:func:`analyse_curve` on the ``curve.txt`` and ``cracks.dump`` of a run directory."""
+    from fracnet.lab.runner import CRACKS, CURVE
+
+    d = Path(run_dir)
+    curve = read_curve(d / CURVE)
+    cracks = read_cracks(d / CRACKS) if (d / CRACKS).is_file() else None
+    if test == "brazilian" and diameter is None:
+        diameter = disk_diameter(d)
+    return analyse_curve(test, curve, cracks, diameter=diameter)
+
+
+def disk_diameter(run_dir: str | Path) -> float:
+    """Diameter recorded by :func:`fracnet.lab.disk.cut_disk` (``disk.json``) for a run."""
+    import json
+
+    from fracnet.lab.runner import SETTINGS
+
+    d = Path(run_dir)
+    candidates = [d / "disk.json"]
+    if (d / SETTINGS).is_file():
+        spec = json.loads((d / SETTINGS).read_text()).get("specimen")
+        if spec:
+            candidates.append(Path(spec) / "disk.json")
+    for c in candidates:
+        if c.is_file():
+            return float(json.loads(c.read_text())["diameter"])
+    raise ValueError(f"diameter: no disk.json next to {str(d)!r} or its specimen")
