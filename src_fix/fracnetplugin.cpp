@@ -14,7 +14,9 @@
 
 #include "bond_gbm_2d.h"
 #include "compute_gbm_breaks.h"
+#include "compute_pore_local.h"
 #include "fix_bond_state_gbm2d.h"
+#include "fix_pore_network.h"
 #include "fix_servo_wall.h"
 
 using namespace LAMMPS_NS;
@@ -40,24 +42,39 @@ void register_style(void *lmp, void *handle, lammpsplugin_regfunc regfunc, const
   (*regfunc)(&plugin, lmp);
 }
 
-void *bond_gbm_2d_creator(LAMMPS *lmp)
+Bond *bond_gbm_2d_creator(LAMMPS *lmp)
 {
   return new BondGBM2D(lmp);
 }
 
-void *fix_bond_state_gbm2d_creator(LAMMPS *lmp, int argc, char **argv)
+Fix *fix_bond_state_gbm2d_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixBondStateGBM2D(lmp, argc, argv);
 }
 
-void *compute_gbm_breaks_creator(LAMMPS *lmp, int argc, char **argv)
+Compute *compute_gbm_breaks_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new ComputeGBMBreaks(lmp, argc, argv);
 }
 
-void *fix_servo_wall_creator(LAMMPS *lmp, int argc, char **argv)
+Fix *fix_servo_wall_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixServoWall(lmp, argc, argv);
+}
+
+Fix *fix_pore_network_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixPoreNetwork(lmp, argc, argv);
+}
+
+Compute *compute_pore_local_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new ComputePoreLocal(lmp, argc, argv);
+}
+
+Compute *compute_channel_local_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new ComputeChannelLocal(lmp, argc, argv);
 }
 
 }    // namespace
@@ -65,9 +82,6 @@ void *fix_servo_wall_creator(LAMMPS *lmp, int argc, char **argv)
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
 {
   auto reg = (lammpsplugin_regfunc) regfunc;
-  (void) reg;
-  (void) handle;
-  (void) lmp;
   register_style(lmp, handle, reg, "bond", "gbm/2d",
                  "parallel bonds and smooth joints of the 2D grain-based model",
                  (lammpsplugin_factory1 *) &bond_gbm_2d_creator, nullptr);
@@ -77,7 +91,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
                  nullptr, (lammpsplugin_factory2 *) &compute_gbm_breaks_creator);
   register_style(lmp, handle, reg, "fix", "servo/wall", "stress-servo walls and platens",
                  nullptr, (lammpsplugin_factory2 *) &fix_servo_wall_creator);
-  // styles are registered here, e.g.
-  // register_style(lmp, handle, reg, "fix", "pore/network", "...", nullptr,
-  //                (lammpsplugin_factory2 *) &fix_pore_network_creator);
+  register_style(lmp, handle, reg, "fix", "pore/network", "pore-network fluid flow (fracnet)",
+                 nullptr, (lammpsplugin_factory2 *) &fix_pore_network_creator);
+  register_style(lmp, handle, reg, "compute", "pore/local", "pores of a fix pore/network",
+                 nullptr, (lammpsplugin_factory2 *) &compute_pore_local_creator);
+  register_style(lmp, handle, reg, "compute", "channel/local", "channels of a fix pore/network",
+                 nullptr, (lammpsplugin_factory2 *) &compute_channel_local_creator);
 }
