@@ -3,6 +3,7 @@
 #   make install   venv + pinned packages + the LAMMPS plugin + the fracnet package
 #   make demo      small injection case, figures in demo_out/
 #   make test      C++ kernel tests and the Python/LAMMPS test suite
+#   make validate  virtual laboratory + KGD, report in docs/validation.md (QUICK=1: minutes)
 #
 # Every target installs what it needs; re-running is cheap (stamps, incremental cmake).
 
@@ -66,11 +67,13 @@ demo: install
 bench: install
 	@echo "make bench: not built yet (issue 7)"; exit 2
 
+# The virtual laboratory, calibration check, permeability and KGD; writes docs/validation.md
+# and docs/img/validation/ (docs/lab.md).  QUICK=1: small specimens and fast rates (minutes).
 validate: install
-	@echo "make validate: not built yet (issue 5)"; exit 2
+	$(PY) -m fracnet.lab.validate $(if $(QUICK),--quick) --np $(NP) --out validate_out
 
 cases: install
 	@echo "make cases: not built yet (issue 6)"; exit 2
 
 clean:
-	rm -rf $(BUILD) python/fracnet/_plugin demo_out .pytest_cache
+	rm -rf $(BUILD) python/fracnet/_plugin demo_out validate_out .pytest_cache

@@ -2,6 +2,8 @@
 
 - :mod:`~fracnet.lab.runner`: coefficient files of a material for ``bond_style gbm/2d``
   and runs of the deck templates ``inputs/lab/{ucs,tension,brazilian}.in``;
+- :mod:`~fracnet.lab.flow`: permeability (Eq. 25 and Darcy through ``fix pore/network``,
+  ``inputs/lab/permeability.in``) and the KGD injection (``inputs/lab/kgd.in``);
 - :mod:`~fracnet.lab.results`: stress-strain curve and break records of a run ->
   E, nu (plane strain, start to half peak), strength, crack counts by mode and kind;
 - :mod:`~fracnet.lab.disk`: a Brazilian disk cut from a generated specimen;
@@ -24,6 +26,8 @@ TESTS: dict[str, str] = {
     "ucs": "ucs.in",
     "tension": "tension.in",
     "brazilian": "brazilian.in",
+    "permeability": "permeability.in",
+    "kgd": "kgd.in",
 }
 
 

@@ -126,7 +126,7 @@ def changed_values(base: Material, new: Material) -> list[tuple[str, float, floa
 
 
 def _num(v: float) -> str:
-    text = f"{v:.6g}"
+    text = f"{v:.12g}"
     return text if any(c in text for c in ".en") else text + ".0"
 
 
@@ -501,12 +501,14 @@ def main(args) -> int:
     work = Path(args.work)
     work.mkdir(parents=True, exist_ok=True)
     spec = args.specimen
+    spec_text = str(spec)
     if spec is None:
         from fracnet.specimen.build import generate, write_specimen
         from fracnet.specimen.params import load_params
 
         spec = work / "specimen"
         write_specimen(generate(load_params(TEMPLATE_DIR / "ucs_specimen.toml")), spec, plots=False)
+        spec_text = "inputs/lab/ucs_specimen.toml (generated into WORK/specimen)"
     evaluator = LabEvaluator(Path(spec), work, base, nprocs=args.np)
     knobs, history = calibrate(
         evaluator,
@@ -515,6 +517,6 @@ def main(args) -> int:
         max_iterations=args.max_iterations,
     )
     command = "fracnet calibrate " + shlex.join(sys.argv[2:] if len(sys.argv) > 2 else [])
-    toml, record = write_calibrated(args.out, base, knobs, history, command, str(spec))
+    toml, record = write_calibrated(args.out, base, knobs, history, command, spec_text)
     print(f"calibrated: {dataclasses.asdict(knobs)} -> {toml} (record {record})")
     return 0

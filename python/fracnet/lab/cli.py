@@ -16,6 +16,7 @@ import json
 from pathlib import Path
 
 from fracnet.lab import TESTS
+from fracnet.lab.runner import MECHANICAL_TESTS
 
 #: Default platen/grip speeds (m/s) of the tests.
 DEFAULT_PLATEN = {"ucs": 0.05, "tension": 0.01, "brazilian": 0.02}
@@ -23,7 +24,7 @@ DEFAULT_PLATEN = {"ucs": 0.05, "tension": 0.01, "brazilian": 0.02}
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     sub = parser.add_subparsers(dest="lab_command", metavar="ACTION", required=True)
-    for test in TESTS:
+    for test in MECHANICAL_TESTS:
         p = sub.add_parser(test, help=f"run the {test} deck (inputs/lab/{TESTS[test]})")
         p.add_argument("specimen", type=Path, help="directory with specimen.data and joints.txt")
         p.add_argument("-o", "--out", type=Path, required=True, help="run directory")
@@ -117,7 +118,9 @@ def main(args: argparse.Namespace) -> int:
         dt=args.dt,
         breaking=not args.no_break,
         sj_reference=args.sj_reference,
-        max_strain={"ucs": 0.02, "tension": 0.005, "brazilian": 0.05}[test],
+        max_strain={"ucs": 0.02, "tension": 0.005, "brazilian": 0.02}[test],
+        post=0.3 if test == "brazilian" else 0.8,
+        min_cracks=10 if test == "brazilian" else 0,
         extra=_extra(args.var),
     )
     run = run_lab_test(test, args.specimen, args.out, material, settings, nprocs=args.np)

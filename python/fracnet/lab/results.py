@@ -53,7 +53,8 @@ PEAK_SMOOTHING = 3
 
 
 def read_curve(path: str | Path) -> np.ndarray:
-    """Read ``curve.txt``: a structured array with the columns named by its ``# time`` line."""
+    """Read ``curve.txt`` (or ``flow.txt``, ``injection.txt``): a structured array with the
+    columns named by the ``# time step ...`` line, one row per step."""
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"curve: {str(path)!r} does not exist")
@@ -79,9 +80,14 @@ def read_curve(path: str | Path) -> np.ndarray:
             raise ValueError(f"{path}:{k}: not a number in {s!r}") from None
     if names is None:
         raise ValueError(f"{path}: no '# time step ...' header line")
-    if len(rows) < 2:
-        raise ValueError(f"{path}: {len(rows)} data rows, need at least 2")
-    return np.array(rows, dtype=[(n, float) for n in names])
+    table = np.array(rows, dtype=[(n, float) for n in names])
+    # fix print also prints at the setup of every run whose first step is a multiple of its
+    # interval: the decks run in chunks, so keep the first row of each step
+    _, first = np.unique(table["step"], return_index=True)
+    table = table[np.sort(first)]
+    if len(table) < 2:
+        raise ValueError(f"{path}: {len(table)} data rows, need at least 2")
+    return table
 
 
 def read_cracks(path: str | Path) -> np.ndarray:

@@ -11,6 +11,7 @@ A run directory holds everything needed to repeat the run by hand:
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import shlex
 import time
@@ -27,6 +28,8 @@ CURVE = "curve.txt"
 CRACKS = "cracks.dump"
 COMMAND = "command.txt"
 SETTINGS = "lab.json"
+#: The mechanical tests (stress-strain decks).
+MECHANICAL_TESTS = ("ucs", "tension", "brazilian")
 
 
 @dataclass(frozen=True)
@@ -49,6 +52,9 @@ class LabSettings:
         ... of a peak of at least this stress (Pa).
     max_strain : float
         Hard stop on the platen strain.
+    min_cracks : int
+        The post-peak stop needs more than this many broken bonds (the Brazilian load
+        can drop by contact rearrangements under the platens before anything breaks).
     breaking : bool
         ``False``: bonds never break (elastic runs of the calibration).
     sj_reference : {"pb", "linear"}
@@ -64,6 +70,7 @@ class LabSettings:
     post: float = 0.8
     min_peak: float = 1.0e6
     max_strain: float = 0.02
+    min_cracks: int = 0
     breaking: bool = True
     sj_reference: str = "pb"
     extra: dict = field(default_factory=dict)
@@ -92,6 +99,7 @@ class LabSettings:
             "post": repr(float(self.post)),
             "minpeak": repr(float(self.min_peak)),
             "maxstrain": repr(float(self.max_strain)),
+            "mincracks": int(self.min_cracks),
         }
         out.update({k: v for k, v in self.extra.items()})
         return out
@@ -119,6 +127,16 @@ def radius_range(data_file: str | Path) -> tuple[float, float]:
     return float(r.min()), float(r.max())
 
 
+def fluid_options(material: Material) -> str:
+    """``fix pore/network`` keywords of the material's hydraulic parameters (Table 2)."""
+    h = material.hydraulic
+    return (
+        f"viscosity {h.viscosity:.10g} bulk {h.bulk_modulus:.10g}"
+        f" aperture {h.a0:.10g} {h.half_closing_force:.10g}"
+        f" crack {h.ac0:.10g} {h.aperture_multiplier:.10g} expansion {h.expansion:.10g}"
+    )
+
+
 def coefficient_lines(
     material: Material,
     joints_file: str | Path,
@@ -127,7 +145,8 @@ def coefficient_lines(
     breaking: bool = True,
     sj_reference: str = "pb",
 ) -> list[str]:
-    """Include file for the lab decks: gbm/2d bonds, granular contacts, disc masses."""
+    """Include file for the lab decks: gbm/2d bonds, granular contacts, disc masses, and
+    the index variable ``fracnet_fluid`` with the ``fix pore/network`` keywords."""
     return [
         f"# fracnet lab coefficients: {material.name}",
         f"# smooth-joint stiffness reference: {sj_reference}; breaking: {breaking}",
@@ -138,6 +157,7 @@ def coefficient_lines(
         "pair_style granular",
         *bonds.pair_coeff_commands(material, rmin, rmax),
         *bonds.density_commands(material),
+        f'variable fracnet_fluid index "{fluid_options(material)}"',
     ]
 
 
@@ -160,6 +180,71 @@ class LabRun:
         return self.directory / CRACKS
 
 
+def run_deck(
+    test: str,
+    specimen_dir: str | Path,
+    out_dir: str | Path,
+    material: Material,
+    variables: dict[str, object],
+    nprocs: int = 1,
+    breaking: bool = True,
+    sj_reference: str = "pb",
+    density_scale: float = 1.0,
+    record: dict | None = None,
+    timeout: float | None = None,
+) -> LabRun:
+    """Write the coefficients of ``material`` into ``out_dir`` and run the ``test`` deck there.
+
+    ``variables`` are the deck's ``-var`` values besides ``data``, ``coeffs`` (and
+    ``network`` when the specimen has a ``network.txt``). ``density_scale`` multiplies
+    every particle density (mass scaling of quasi-static runs, docs/lab.md). The command
+    goes to ``command.txt``, ``record`` (plus the basics) to ``lab.json``.
+    """
+    from fracnet.run import lammps_command, run_lammps
+
+    if not density_scale > 0:
+        raise ValueError(f"density_scale: must be > 0, got {density_scale}")
+    deck = template(test)
+    data, joints = specimen_files(specimen_dir)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    rmin, rmax = radius_range(data)
+    used = material
+    if density_scale != 1.0:
+        used = dataclasses.replace(
+            material,
+            minerals=tuple(
+                dataclasses.replace(m, density=m.density * density_scale) for m in material.minerals
+            ),
+        )
+    lines = coefficient_lines(used, joints.resolve(), rmin, rmax, breaking, sj_reference)
+    if density_scale != 1.0:
+        lines.insert(1, f"# densities x {density_scale:g} (mass scaling)")
+    (out / COEFFICIENTS).write_text("\n".join(lines) + "\n")
+    all_vars: dict[str, object] = {"data": str(data.resolve()), "coeffs": COEFFICIENTS}
+    network = Path(specimen_dir) / "network.txt"
+    if network.is_file():
+        all_vars["network"] = str(network.resolve())
+    all_vars.update(variables)
+    cmd = lammps_command(nprocs) + ["-in", str(deck), "-nocite", "-log", "log.lammps"]
+    for k, v in all_vars.items():
+        cmd += ["-var", k, str(v)]
+    (out / COMMAND).write_text(f"cd {shlex.quote(str(out.resolve()))}\n{shlex.join(cmd)}\n")
+    info = {
+        "test": test,
+        "specimen": str(Path(specimen_dir).resolve()),
+        "material": material.name,
+        "nprocs": nprocs,
+        "density_scale": density_scale,
+        "variables": {k: str(v) for k, v in all_vars.items()},
+    }
+    info.update(record or {})
+    (out / SETTINGS).write_text(json.dumps(info, indent=1) + "\n")
+    t0 = time.perf_counter()
+    run_lammps(deck, nprocs=nprocs, cwd=out, variables=all_vars, timeout=timeout)
+    return LabRun(test, out, cmd, time.perf_counter() - t0, nprocs)
+
+
 def run_lab_test(
     test: str,
     specimen_dir: str | Path,
@@ -169,7 +254,7 @@ def run_lab_test(
     nprocs: int = 1,
     timeout: float | None = None,
 ) -> LabRun:
-    """Write the coefficients of ``material`` and run the ``test`` deck on a specimen.
+    """Write the coefficients of ``material`` and run a mechanical ``test`` deck.
 
     Parameters
     ----------
@@ -184,42 +269,25 @@ def run_lab_test(
     nprocs : int
         MPI ranks.
     """
-    from fracnet.run import lammps_command, run_lammps
-
+    if test not in MECHANICAL_TESTS:
+        raise ValueError(f"test: {test!r} is not one of {', '.join(MECHANICAL_TESTS)}")
     settings = settings or LabSettings()
-    deck = template(test)
-    data, joints = specimen_files(specimen_dir)
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    rmin, rmax = radius_range(data)
-    lines = coefficient_lines(
-        material, joints.resolve(), rmin, rmax, settings.breaking, settings.sj_reference
-    )
-    (out / COEFFICIENTS).write_text("\n".join(lines) + "\n")
-    variables = {"data": str(data.resolve()), "coeffs": COEFFICIENTS, **settings.variables()}
-    variables.update({"curve": CURVE, "cracks": CRACKS})
     for stale in (CURVE, CRACKS):
         (out / stale).unlink(missing_ok=True)
-    cmd = lammps_command(nprocs) + ["-in", str(deck), "-nocite", "-log", "log.lammps"]
-    for k, v in variables.items():
-        cmd += ["-var", k, str(v)]
-    (out / COMMAND).write_text(f"cd {shlex.quote(str(out.resolve()))}\n{shlex.join(cmd)}\n")
-    (out / SETTINGS).write_text(
-        json.dumps(
-            {
-                "test": test,
-                "specimen": str(Path(specimen_dir).resolve()),
-                "material": material.name,
-                "settings": asdict(settings),
-                "nprocs": nprocs,
-            },
-            indent=1,
-        )
-        + "\n"
+    variables = {**settings.variables(), "curve": CURVE, "cracks": CRACKS}
+    run = run_deck(
+        test,
+        specimen_dir,
+        out,
+        material,
+        variables,
+        nprocs=nprocs,
+        breaking=settings.breaking,
+        sj_reference=settings.sj_reference,
+        record={"settings": asdict(settings)},
+        timeout=timeout,
     )
-    t0 = time.perf_counter()
-    run_lammps(deck, nprocs=nprocs, cwd=out, variables=variables, timeout=timeout)
-    wall = time.perf_counter() - t0
     if not (out / CURVE).is_file():
         raise RuntimeError(f"lab {test}: LAMMPS finished without writing {out / CURVE}")
-    return LabRun(test, out, cmd, wall, nprocs)
+    return run

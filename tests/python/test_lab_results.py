@@ -1,0 +1,134 @@
+"""Virtual laboratory analysis: curve files, E/nu/strength of a run, crack tables, disks."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from fracnet.lab.results import (
+    CRACK_COLUMNS,
+    analyse_curve,
+    crack_table,
+    read_curve,
+)
+from fracnet.lab.runner import LabSettings
+
+HEADER = (
+    "# time step stress eps_axial eps_gauge eps_lateral force cracks tensile shear intra boundary"
+)
+
+
+def synthetic_curve(E2d=60e9, nu2d=0.3, peak_strain=3e-3, n=61, soft=0.5):
+    """Linear to the peak, then a linear drop to ``soft`` x peak: exact secant moduli."""
+    eps = np.linspace(0.0, 1.5 * peak_strain, n)
+    sig = np.where(
+        eps <= peak_strain,
+        E2d * eps,
+        E2d * peak_strain * (1 - (1 - soft) * (eps - peak_strain) / (0.5 * peak_strain)),
+    )
+    lat = -nu2d * eps
+    cracks = np.floor(np.maximum(eps - 0.4 * peak_strain, 0) * 1e5)
+    rows = np.column_stack(
+        [
+            eps * 1e3,
+            np.arange(n) * 100,
+            sig,
+            eps,
+            0.98 * eps,
+            lat,
+            sig * 0.1,
+            cracks,
+            cracks,
+            0 * cracks,
+            0 * cracks,
+            cracks,
+        ]
+    )
+    return rows
+
+
+def write_curve(path, rows, header=HEADER):
+    lines = ["# fracnet lab ucs: synthetic", header, "# Fix print output for fix curve"]
+    lines += [" ".join(f"{v:.12g}" for v in r) for r in rows]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_moduli_and_strength_of_a_synthetic_compression_curve(tmp_path):
+    E2d, nu2d = 60e9, 0.3
+    curve = read_curve(write_curve(tmp_path / "curve.txt", synthetic_curve(E2d, nu2d)))
+    res = analyse_curve("ucs", curve)
+    # plane strain: nu = nu2d / (1 + nu2d), E = E2d (1 - nu^2)
+    nu = nu2d / (1 + nu2d)
+    assert res.nu == pytest.approx(nu, rel=1e-9)
+    assert res.E == pytest.approx(E2d * (1 - nu**2), rel=1e-9)
+    assert res.E_2d == pytest.approx(E2d, rel=1e-9)
+    # gauge strain is 0.98 x the platen strain: E_gauge = E / 0.98, nu_gauge from 0.3/0.98
+    nu_g = (nu2d / 0.98) / (1 + nu2d / 0.98)
+    assert res.nu_gauge == pytest.approx(nu_g, rel=1e-9)
+    assert res.strength == pytest.approx(E2d * 3e-3, rel=1e-12)
+    assert res.post_peak
+    assert res.cracks_at_peak["cracks"] == int(curve["cracks"][np.argmax(curve["stress"])])
+    assert res.cracks_final["cracks"] == int(curve["cracks"][-1])
+
+
+def test_brazilian_strength_is_two_f_over_pi_d(tmp_path):
+    rows = synthetic_curve()
+    header = "# time step stress eps_axial force cracks tensile shear intra boundary"
+    rows = rows[:, [0, 1, 2, 3, 6, 7, 8, 9, 10, 11]]
+    curve = read_curve(write_curve(tmp_path / "curve.txt", rows, header))
+    res = analyse_curve("brazilian", curve, diameter=0.1)
+    assert res.strength == pytest.approx(2 * rows[:, 4].max() / (math.pi * 0.1), rel=1e-12)
+    assert math.isnan(res.E)
+    with pytest.raises(ValueError, match="diameter"):
+        analyse_curve("brazilian", curve)
+
+
+def test_curve_reader_errors_name_the_line(tmp_path):
+    p = tmp_path / "c.txt"
+    p.write_text("1 2 3\n")
+    with pytest.raises(ValueError, match=r"c.txt:1: data before"):
+        read_curve(p)
+    p.write_text("# time step stress eps_axial\n0 0 0 0\n1 2 3\n")
+    with pytest.raises(ValueError, match=r"c.txt:3: 3 values, header has 4"):
+        read_curve(p)
+    p.write_text("# time step stress eps_axial\n0 0 0 0\n1 2 x 4\n")
+    with pytest.raises(ValueError, match=r"c.txt:3: not a number"):
+        read_curve(p)
+    p.write_text("# nothing\n")
+    with pytest.raises(ValueError, match="no '# time step"):
+        read_curve(p)
+    with pytest.raises(ValueError, match="does not exist"):
+        read_curve(tmp_path / "missing.txt")
+    with pytest.raises(ValueError, match="unknown laboratory test"):
+        analyse_curve("triaxial", read_curve(write_curve(tmp_path / "ok.txt", synthetic_curve())))
+
+
+def test_crack_table_by_mode_kind_and_shear_under_tension():
+    rec = np.zeros(6, dtype=[(n, float) for n in CRACK_COLUMNS])
+    rec["time"] = [1, 2, 3, 4, 5, 6]
+    rec["mode"] = [1, 2, 2, 1, 2, 2]
+    rec["kind"] = [2, 2, 1, 1, 1, 1]
+    rec["sigma"] = [5e6, -1e6, 2e6, 9e6, -3e6, 1e6]  # tension positive
+    all_ = crack_table(rec)
+    assert all_["total"] == 6
+    assert all_["boundary_tensile"] == 1 and all_["boundary_shear"] == 1
+    assert all_["intra_tensile"] == 1 and all_["intra_shear"] == 3
+    assert all_["intra_shear_under_tension"] == 2  # records 3 and 6
+    early = crack_table(rec, t_max=3.0)
+    assert early["total"] == 3 and early["intra_shear_under_tension"] == 1
+
+
+def test_lab_settings_reject_bad_values():
+    with pytest.raises(ValueError, match="post"):
+        LabSettings(post=1.2)
+    with pytest.raises(ValueError, match="platen"):
+        LabSettings(platen=0.0)
+    with pytest.raises(ValueError, match="every"):
+        LabSettings(every=0)
+    with pytest.raises(ValueError, match="sj_reference"):
+        LabSettings(sj_reference="both")
+    v = LabSettings(platen=0.02, extra={"kwall": "2e11"}).variables()
+    assert v["platen"] == "0.02" and v["kwall"] == "2e11" and v["mincracks"] == 0
