@@ -1,9 +1,11 @@
 # fracnet — build, test and run targets.
 #
 #   make install   venv + pinned packages + the LAMMPS plugin + the fracnet package
-#   make demo      small injection case, figures in demo_out/
+#   make demo      small two-flaw injection case (case A scaled), figures in demo_out/
 #   make test      C++ kernel tests and the Python/LAMMPS test suite
 #   make validate  virtual laboratory + KGD, report in docs/validation.md (QUICK=1: minutes)
+#   make cases     the paper's cases A, B, C on $(NP) ranks + summary (out/cases/summary.md);
+#                  QUICK=1: injection cut to 0.01 s (out/cases-quick/); ALL=1: + specimens 1, 2
 #
 # Every target installs what it needs; re-running is cheap (stamps, incremental cmake).
 
@@ -70,10 +72,12 @@ bench: install
 # The virtual laboratory, calibration check, permeability and KGD; writes docs/validation.md
 # and docs/img/validation/ (docs/lab.md).  QUICK=1: small specimens and fast rates (minutes).
 validate: install
-	$(PY) -m fracnet.lab.validate $(if $(QUICK),--quick) --np $(NP) --out validate_out
+	$(PY) -m fracnet.lab.validate $(if $(filter 1 yes true,$(QUICK)),--quick) --np $(NP) --out validate_out
+
+CASES_FLAGS := $(if $(filter 1 yes true,$(QUICK)),--quick) $(if $(filter 1 yes true,$(ALL)),--all-specimens)
 
 cases: install
-	@echo "make cases: not built yet (issue 6)"; exit 2
+	$(PY) -m fracnet.cli case run A B C --np $(NP) $(CASES_FLAGS)
 
 clean:
 	rm -rf $(BUILD) python/fracnet/_plugin demo_out validate_out .pytest_cache

@@ -36,12 +36,13 @@ CRACKS = "cracks.dump"
 
 
 def _channels(path: Path) -> np.ndarray:
-    from fracnet.network.output import by_id, read_dump
+    """Last frame of a ``compute channel/local`` dump as a float table sorted by channel ID."""
+    from fracnet.analysis.dumps import read_dump, rows
 
-    snaps = read_dump(path)
-    if not snaps:
+    frames = read_dump(path)
+    if not frames:
         raise ValueError(f"channels: {str(path)!r} holds no snapshot")
-    return by_id(snaps[-1][1])
+    return rows(frames[-1])
 
 
 def _nonfinite_to_none(d: dict) -> dict:

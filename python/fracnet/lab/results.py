@@ -26,27 +26,10 @@ import numpy as np
 
 from fracnet.analysis.cracks import count_cracks
 from fracnet.analysis.labtests import find_peak, moduli_to_half_peak
+from fracnet.analysis.schema import BREAK_COLUMNS, KIND_INTRA, MODE_SHEAR
 
 #: Columns of the break records of ``compute gbm/breaks`` (docs/bonds.md, section 5).
-CRACK_COLUMNS = (
-    "time",
-    "step",
-    "id1",
-    "id2",
-    "x",
-    "y",
-    "angle",
-    "mode",
-    "kind",
-    "flaw",
-    "type",
-    "sigma",
-    "tau",
-    "width",
-)
-#: Codes of the break records.
-MODE_TENSILE, MODE_SHEAR = 1, 2
-KIND_INTRA, KIND_BOUNDARY = 1, 2
+CRACK_COLUMNS = BREAK_COLUMNS
 
 #: Moving-average window of the peak search (rows of ``curve.txt``).
 PEAK_SMOOTHING = 3
