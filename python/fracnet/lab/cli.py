@@ -119,7 +119,7 @@ def main(args: argparse.Namespace) -> int:
         breaking=not args.no_break,
         sj_reference=args.sj_reference,
         max_strain={"ucs": 0.02, "tension": 0.005, "brazilian": 0.02}[test],
-        post=0.3 if test == "brazilian" else 0.8,
+        post=0.8,
         min_cracks=10 if test == "brazilian" else 0,
         extra=_extra(args.var),
     )
