@@ -160,6 +160,43 @@ def test_kgd_deck_injects_q_t_into_the_flaw(flawed, tmp_path):
     assert h["max_pressure"][-1] > h["max_pressure"][1] > 0
     assert (run.directory / "cracks.dump").is_file()
     assert "densities x 100" in (run.directory / "lab_coefficients.in").read_text()
+    # pore tables at the injection start and end: the flaw pores expand under pressure
+    from fracnet.lab.flow import pore_area
+
+    assert pore_area(run.directory / "pores.dump") > pore_area(run.directory / "pores0.dump") > 0
+
+
+def test_kgd_deck_with_the_pore_volume_term(flawed, tmp_path):
+    """volume_change yes, every 1, m = 1 reaches the fix; the pores open by less than the
+    injected volume Q t (the rest is stored by compressing the fluid)."""
+    from fracnet.lab.flow import HISTORY, pore_area
+
+    Q = 4.0e-6
+    run = run_deck(
+        "kgd",
+        flawed,
+        tmp_path / "kgd_vc",
+        TABLE2,
+        {
+            "Q": Q,
+            "dt": 1.0e-6,
+            "consol": 500,
+            "tinject": 0.002,
+            "chunk": 500,
+            "every": 100,
+            "ghost": 0.012,
+            "fevery": 1,
+            "fluidx": "volume_change yes expansion 1",
+        },
+        density_scale=100.0,
+    )
+    log = (run.directory / "log.lammps").read_text()
+    assert "volume_change yes expansion 1" in log
+    h = read_curve(run.directory / HISTORY)
+    injected = h["injected"][-1]
+    assert injected == pytest.approx(Q * h["time"][-1], rel=1e-9)
+    opening = pore_area(run.directory / "pores.dump") - pore_area(run.directory / "pores0.dump")
+    assert 0 < opening < injected  # the rest compresses the fluid
 
 
 def test_lab_errors_are_clear(column, tmp_path):

@@ -119,3 +119,231 @@ def test_report_survives_missing_stages(tmp_path):
     assert "| Young's modulus E (GPa) | 69 +- 5.8 | 66.2 | n/a | n/a | n/a | n/a |" in text
     assert "(not measured" in text and "(not run" in text
     assert math.isfinite(len(text))
+
+
+def write_pores(path, volumes) -> None:
+    """A ``compute pore/local`` dump (id x y pressure volume cracks kind) in rank order."""
+    n = len(volumes)
+    cols = " ".join(f"c_pores[{k}]" for k in range(1, 8))
+    lines = ["ITEM: TIMESTEP", "100", "ITEM: NUMBER OF ENTRIES", str(n)]
+    lines += [
+        "ITEM: BOX BOUNDS ff ff pp",
+        "0 0.2",
+        "0 0.2",
+        "-0.001 0.001",
+        f"ITEM: ENTRIES {cols}",
+    ]
+    order = list(range(n))[::-1]  # a parallel run writes rank by rank: not in ID order
+    lines += [f"{k + 1} 0.1 0.1 1e6 {volumes[k]:.12g} 0 0" for k in order]
+    path.write_text("\n".join(lines) + "\n")
+
+
+def _kgd_run_dir(tmp_path, log_text: str, pores=None):
+    rec = wing_cracks(0.5, lambda s: s / 2.0, 0.02)
+    write_cracks(tmp_path / "cracks.dump", rec)
+    hist = [
+        "# fracnet lab kgd: Q 4e-06 m^2/s into flaw1, injection from t0 = 0.5 s",
+        "# time step injected max_pressure broken_channels cracks tensile shear sxx syy",
+    ]
+    for k, t in enumerate(np.linspace(0, 0.02, 11)):
+        cracks = int(np.sum(rec["time"] - 0.5 <= t))
+        p = 1e7 * (1 + t) if cracks == 0 else 5e6
+        hist.append(f"{t:.6g} {k} {4e-6 * t:.6g} {p:.6g} 0 {cracks} {cracks} 0 1e6 1e6")
+    (tmp_path / "injection.txt").write_text("\n".join(hist) + "\n")
+    (tmp_path / "log.lammps").write_text(log_text)
+    if pores is not None:
+        write_pores(tmp_path / "pores0.dump", pores[0])
+        write_pores(tmp_path / "pores.dump", pores[1])
+    return tmp_path
+
+
+def _analyse(d):
+    return analyse_kgd(d, (0.1, 0.1), 0.02, 0.0, 70e9, 0.25, 1e-3, 4e-6, 1.72e6, 0.004)
+
+
+EDGE_IF = (
+    'if "$(v_near) > 0" then "print \'fracnet lab kgd: the fracture reached the edge zone\' " '
+    '"jump SELF done"\n'
+)
+
+
+def test_kgd_edge_stop_is_read_from_the_printed_message_not_the_echoed_command(tmp_path):
+    from fracnet.lab.flow import EDGE_MESSAGE
+
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    echoed_only = _analyse(_kgd_run_dir(tmp_path / "a", EDGE_IF * 3))
+    assert not echoed_only.stopped_at_edge
+    stopped = _analyse(_kgd_run_dir(tmp_path / "b", EDGE_IF + EDGE_MESSAGE + "\n"))
+    assert stopped.stopped_at_edge
+
+
+def test_kgd_opening_volume_is_the_pore_area_change_over_the_injection(tmp_path):
+    from fracnet.lab.flow import pore_area
+
+    v0 = [1e-7, 2e-7, 3e-7]
+    v1 = [1.5e-7, 2e-7, 3.1e-7]
+    d = _kgd_run_dir(tmp_path, "", pores=(v0, v1))
+    assert pore_area(d / "pores0.dump") == pytest.approx(6e-7, rel=1e-12)
+    r = _analyse(d)
+    assert r.injected_volume == pytest.approx(4e-6 * 0.02, rel=1e-6)
+    assert r.opening_volume == pytest.approx(0.6e-7, rel=1e-9)
+    assert r.opening_fraction == pytest.approx(0.6e-7 / (4e-6 * 0.02), rel=1e-6)
+    assert r.to_dict()["opening_fraction"] == pytest.approx(r.opening_fraction)
+    # without the pore tables the opening is unknown, not zero
+    (d / "pores0.dump").unlink()
+    r = _analyse(d)
+    assert math.isnan(r.opening_volume) and r.to_dict()["opening_fraction"] is None
+
+
+def test_probe_history_of_an_aborted_run(tmp_path):
+    from fracnet.lab.flow import probe_history
+
+    d = _kgd_run_dir(tmp_path, "")
+    h = probe_history(d / "injection.txt")
+    assert h["t_reached"] == pytest.approx(0.02)
+    assert h["rows"] == 11
+    # wings at 2 m/s from t0: the first crack (s = 2.6 mm) breaks at 1.3 ms, row t = 0.002
+    assert h["first_crack"] == pytest.approx(0.002)
+    assert h["p_before_crack"] == pytest.approx(1e7 * (1 + 0.0))
+    assert h["cracks"] == 2 * int(0.02 / 0.0026)
+
+
+def test_lammps_error_text_keeps_the_error_line_only():
+    from fracnet.lab.validate import lammps_error_text
+
+    msg = (
+        "LAMMPS failed (mpirun -np 2 lmp -in kgd.in, exit 1): ERROR: Fix pore/network: 1 atoms "
+        "were lost (unstable dynamics) (/work/src_fix/fix_pore_network.cpp:1024)\nLast input line"
+    )
+    assert (
+        lammps_error_text(msg) == "ERROR: Fix pore/network: 1 atoms were lost (unstable dynamics)"
+    )
+
+
+def _kgd_result(volume_change, exponent, ratio_m, ratio_k, opening, p_break, expansion):
+    return {
+        "volume_change": volume_change,
+        "fluid_every": 10 if volume_change == "no" else 1,
+        "expansion": expansion,
+        "exponent": exponent,
+        "prefactor": 0.1,
+        "fit_from": 0.01,
+        "ratio_m": ratio_m,
+        "ratio_k": ratio_k,
+        "ratio_c539": ratio_m,
+        "ratio_c515": ratio_m,
+        "opening_fraction": opening,
+        "opening_volume": opening * 4e-7,
+        "injected_volume": 4e-7,
+        "breakdown_pressure": p_break,
+        "breakdown_time": 0.01,
+        "peak_pressure": 1.3e7,
+        "t_end": 0.1,
+        "l_end": 0.02,
+        "cracks": 11,
+        "t": [0.01, 0.1],
+        "length": [0.01, 0.02],
+        "E": 70e9,
+        "nu": 0.25,
+        "mu": 1e-3,
+        "Q0": 4e-6,
+        "K_IC": 1.72e6,
+        "dimensionless_toughness": 2.7,
+        "density_scale": 100.0,
+        "dt": 1e-6,
+        "confinement": 1e6,
+        "flaw_length": 0.02,
+        "link_radii": 3.2,
+    }
+
+
+def test_report_sets_the_two_kgd_variants_side_by_side(tmp_path):
+    from fracnet.lab.report import lefm_breakdown, write_report
+
+    no = _kgd_result("no", 4.2, 4.4, 5.9, 416.0, 1.03e7, 1.2)
+    yes = _kgd_result("yes", 0.57, 0.56, 0.76, 0.855, 1.10e7, 1.0)
+    assert lefm_breakdown(no) == pytest.approx(1e6 + 1.72e6 / math.sqrt(math.pi * 0.01))
+    results = {
+        "plan": {"name": "full"},
+        "kgd": {"kgd": no, "kgd_vc": yes},
+        "kgd_probe": {
+            "kgd_vc_m": {
+                "expansion": 1.2,
+                "bulk_modulus": 6.5e9,
+                "tinject": 0.047,
+                "t_reached": 0.0315,
+                "first_crack": None,
+                "cracks": 0,
+                "error": "ERROR: Fix pore/network: 1 atoms were lost",
+            }
+        },
+        "runs": {},
+        "stages": {},
+    }
+    text = write_report(results, tmp_path / "v.md", tmp_path / "img", tmp_path / "out").read_text()
+    header = (
+        "| quantity | Eq. 12 as published (volume_change no, every 10, m = 1.2) | "
+        "with the pore-volume change (volume_change yes, every 1, m = 1.0) |"
+    )
+    assert header in text
+    assert (
+        "| fitted exponent n of l = A t^n (KGD: 2/3) | 4.2 (t >= 0.01 s) | 0.57 (t >= 0.01 s) |"
+        in text
+    )
+    assert "| opening volume / injected volume | 416 | 0.855 |" in text
+    assert (
+        "| LEFM estimate sigma_conf + K_IC / (pi a)^(1/2), a = flaw half-length | 10.7 MPa" in text
+    )
+    # the generated reading follows the numbers
+    assert "As published: the fitted exponent is 4.20, not the KGD 2/3" in text
+    assert "4.4 times the M-vertex length, above both vertex curves" in text
+    assert "the pores opened by 416 times the injected volume" in text
+    assert "With the pore-volume term: the fitted exponent is 0.57, close to the KGD 2/3" in text
+    assert "0.76 times the K-vertex length, below both vertex curves" in text
+    assert "changes the exponent from 4.20 to 0.57, closer to 2/3" in text
+    assert "Kf (m - 1) = 1300 MPa of suction" in text
+    assert "stopped at t = 0.0315 s (last history row) with `ERROR: Fix pore/network" in text
+    # a run inside the vertex band is said to be there
+    yes.update(ratio_m=0.9, ratio_k=1.1)
+    text = write_report(results, tmp_path / "w.md", tmp_path / "img", tmp_path / "out").read_text()
+    assert "between the K- and M-vertex curves, where the KGD solution lies" in text
+
+
+def test_report_quasi_static_verdicts_follow_the_scatter(tmp_path):
+    from fracnet.lab.report import write_report
+
+    def lab(strength):
+        return {"strength": strength}
+
+    results = {
+        "plan": {
+            "name": "full",
+            "ucs_platen": 0.05,
+            "tension_platen": 0.01,
+            "brazilian_platen": 0.02,
+        },
+        "lab": {
+            # rate dependent: 5 % change, 0.1 % scatter
+            "calibrated_ucs": lab(200e6),
+            "calibrated_ucs_half_rate": lab(190e6),
+            "calibrated_ucs_np1": lab(200.2e6),
+            # within the criterion
+            "calibrated_tension": lab(9e6),
+            "calibrated_tension_half_rate": lab(9.05e6),
+            "calibrated_tension_np1": lab(9e6),
+            # change of the size of the scatter
+            "calibrated_brazilian": lab(10e6),
+            "calibrated_brazilian_half_rate": lab(10.5e6),
+            "calibrated_brazilian_np1": lab(9.6e6),
+        },
+        "runs": {},
+        "stages": {},
+    }
+    text = write_report(results, tmp_path / "v.md", tmp_path / "img", tmp_path / "out").read_text()
+    assert "| ucs | 0.05 m/s | 200 | 190 | -5 % | **no** | 200.2 | 0.1 % |" in text
+    assert "ucs: the half-speed change (-5.0%) exceeds both the 2% criterion" in text
+    assert "tension: the half-speed peak is within 2%." in text
+    assert (
+        "brazilian: the half-speed change (+5.0%) is of the size of the round-off scatter" in text
+    )

@@ -33,6 +33,10 @@ FLOW = "flow.txt"
 CHANNELS0 = "channels0.dump"
 HISTORY = "injection.txt"
 CRACKS = "cracks.dump"
+PORES0 = "pores0.dump"
+PORES = "pores.dump"
+#: What ``kgd.in`` prints when the fracture comes within ``edge`` of a side.
+EDGE_MESSAGE = "fracnet lab kgd: the fracture reached the edge zone"
 
 
 def _channels(path: Path) -> np.ndarray:
@@ -210,12 +214,62 @@ class KGDResult:
     cracks: int
     dimensionless_toughness: float
     stopped_at_edge: bool
+    injected_volume: float = math.nan  # Q0 t at the end (m^2 per metre)
+    opening_volume: float = math.nan  # increase of the summed pore areas Vd (m^2 per metre)
+
+    @property
+    def opening_fraction(self) -> float:
+        """Pore-area increase over the injected volume (a KGD fracture: about 1)."""
+        if not self.injected_volume > 0:
+            return math.nan
+        return self.opening_volume / self.injected_volume
 
     def to_dict(self) -> dict:
         d = asdict(self)
         d["t"] = [float(v) for v in self.t]
         d["length"] = [float(v) for v in self.length]
+        d["opening_fraction"] = self.opening_fraction
         return _nonfinite_to_none(d)
+
+
+def pore_area(path: str | Path) -> float:
+    """Sum of the pore areas Vd (Eq. 13, ``compute pore/local`` column 5) of a pore dump."""
+    from fracnet.analysis.dumps import read_dump, rows
+    from fracnet.analysis.schema import PORE_COLUMNS
+
+    frames = read_dump(path)
+    if not frames:
+        raise ValueError(f"pores: {str(path)!r} holds no snapshot")
+    table = rows(frames[-1])
+    if table.shape[1] != len(PORE_COLUMNS):
+        raise ValueError(
+            f"pores: {str(path)!r} has {table.shape[1]} columns, expected the "
+            f"{len(PORE_COLUMNS)} of compute pore/local"
+        )
+    return float(table[:, PORE_COLUMNS.index("volume")].sum())
+
+
+def probe_history(history: str | Path) -> dict:
+    """What the injection history of a (possibly aborted) KGD run shows.
+
+    ``t_reached``: last time written; ``first_crack``: time of the first row with a crack
+    (``None`` if none); ``cracks``: cracks in the last row; ``p_before_crack``: the highest
+    maximum pore pressure before the first crack; ``rows``.
+    """
+    from fracnet.lab.results import read_curve
+
+    h = read_curve(history)
+    t, cracks, p = h["time"], h["cracks"], h["max_pressure"]
+    cracked = np.flatnonzero(cracks > 0)
+    first = float(t[cracked[0]]) if cracked.size else None
+    before = p[: cracked[0]] if cracked.size else p
+    return {
+        "t_reached": float(t[-1]),
+        "first_crack": first,
+        "cracks": int(cracks[-1]),
+        "p_before_crack": float(before.max()) if before.size else None,
+        "rows": int(len(t)),
+    }
 
 
 def injection_start(history: str | Path) -> float:
@@ -305,6 +359,9 @@ def analyse_kgd(
     te, le = float(times[-1]), float(length[-1])
     Ep = kgd_laws.plane_strain_modulus(E, nu)
     text = (d / "log.lammps").read_text() if (d / "log.lammps").is_file() else ""
+    opening = math.nan
+    if (d / PORES0).is_file() and (d / PORES).is_file():
+        opening = pore_area(d / PORES) - pore_area(d / PORES0)
     return KGDResult(
         t=times,
         length=length,
@@ -323,5 +380,8 @@ def analyse_kgd(
         peak_pressure=float(hist["max_pressure"].max()),
         cracks=int(len(cracks)),
         dimensionless_toughness=kgd_laws.dimensionless_toughness(E, nu, mu, Q0, K_IC),
-        stopped_at_edge="reached the edge zone" in text,
+        # the printed message, not the echo of the `if` command that holds it
+        stopped_at_edge=any(ln.strip() == EDGE_MESSAGE for ln in text.splitlines()),
+        injected_volume=float(hist["injected"][-1]),
+        opening_volume=float(opening),
     )

@@ -123,35 +123,61 @@ def plot_flow(t, q_in, q_out, path: str | Path, title: str = "") -> Path:
 
 
 def plot_kgd_figure(
-    t, length, E, nu, mu, Q0, K_IC, path: str | Path, fit=None, fit_from=None, title: str = ""
+    series: Sequence[dict],
+    E: float,
+    nu: float,
+    mu: float,
+    Q0: float,
+    K_IC: float,
+    path: str | Path,
+    title: str = "",
 ) -> Path:
-    """Fig. 14: half-length versus time with both vertices and the paper's Eq. 26 curves."""
+    """Fig. 14: half-length versus time with both vertices and the paper's Eq. 26 curves.
+
+    ``series``: one dict per simulation with ``t``, ``length``, ``label`` and optionally
+    ``fit`` (a :class:`fracnet.analysis.kgd.PowerLaw`) and ``fit_from`` (s).
+    """
     from fracnet.analysis.kgd import plot_kgd
 
-    fig, ax = _figure()
-    t = np.asarray(t, dtype=float)
-    pos = t[t > 0]
+    fig, ax = _figure(6.5, 4.5)
+    times = [np.asarray(s["t"], dtype=float) for s in series]
+    pos = np.concatenate([t[t > 0] for t in times]) if times else np.zeros(0)
     t_range = (pos.min() * 0.8, pos.max() * 1.25) if pos.size else None
-    plot_kgd(ax, t, length, E, nu, mu, Q0, K_IC, t_range=t_range)
-    if fit is not None and pos.size:
-        tt = np.geomspace(max(pos.min(), fit_from or 0.0), pos.max(), 50)
-        ax.loglog(tt, fit(tt), color="0.4", lw=0.8, label=f"fit t^{fit.exponent:.2f}")
-        ax.legend(fontsize="small")
+    # closed forms only (no simulation points): every series is drawn below
+    plot_kgd(ax, [], [], E, nu, mu, Q0, K_IC, t_range=t_range)
+    markers = "os^v"
+    for k, (s, t) in enumerate(zip(series, times, strict=True)):
+        length = np.asarray(s["length"], dtype=float)
+        mask = (t > 0) & (length > 0)
+        colour = f"C{k + 4}"
+        ax.loglog(
+            t[mask], length[mask], markers[k % 4], color=colour, ms=4, mfc="none", label=s["label"]
+        )
+        fit = s.get("fit")
+        if fit is not None and mask.any():
+            tt = np.geomspace(max(t[mask].min(), s.get("fit_from") or 0.0), t[mask].max(), 50)
+            ax.loglog(tt, fit(tt), color=colour, lw=0.8, label=f"fit t^{fit.exponent:.2f}")
+    ax.legend(fontsize="x-small")
     if title:
         ax.set_title(title)
     return _save(fig, path)
 
 
-def plot_history(t, y, path: str | Path, ylabel: str, title: str = "", y2=None, y2label=""):
-    """A time history (e.g. injection pressure) with an optional second axis."""
+def plot_histories(
+    series: Sequence[dict], path: str | Path, ylabel: str, title: str = "", y2label: str = ""
+) -> Path:
+    """Several time histories ``{t, y, label}`` (solid) with optional ``y2`` (dashed, right)."""
     fig, ax = _figure()
-    ax.plot(t, y, color="C0")
+    ax2 = ax.twinx() if any("y2" in s for s in series) else None
+    for k, s in enumerate(series):
+        ax.plot(s["t"], s["y"], color=f"C{k + 4}", label=s["label"])
+        if ax2 is not None and "y2" in s:
+            ax2.plot(s["t"], s["y2"], "--", color=f"C{k + 4}", lw=0.8)
     ax.set_xlabel("time since injection start (s)")
-    ax.set_ylabel(ylabel, color="C0")
-    if y2 is not None:
-        ax2 = ax.twinx()
-        ax2.plot(t, y2, color="C3")
-        ax2.set_ylabel(y2label, color="C3")
+    ax.set_ylabel(ylabel)
+    if ax2 is not None:
+        ax2.set_ylabel(y2label)
+    ax.legend(fontsize="small", loc="upper left")
     if title:
         ax.set_title(title)
     return _save(fig, path)

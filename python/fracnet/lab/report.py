@@ -20,6 +20,9 @@ from fracnet.lab.calibrate import PAPER_PFC, TARGETS
 
 MPa, GPa = 1e6, 1e9
 RATIO_TOLERANCE = 0.10  # "near 21.5": within 10 %
+DIRECT_OVER_BRAZILIAN = 0.77  # crystalline rock (Nicksiar & Martin 2013, physics-notes)
+QUASI_STATIC_TOLERANCE = 0.02  # halving the loading rate changes the peak by less
+KGD_EXPONENT_TOLERANCE = 0.15  # a fitted KGD exponent this close to 2/3 counts as 2/3
 
 
 def _f(v, scale: float = 1.0, digits: int = 3, unit: str = "") -> str:
@@ -46,6 +49,16 @@ def _band(value, key: str) -> str:
         ok = abs(value / mean - 1) <= RATIO_TOLERANCE
         return "yes" if ok else "**no**"
     return "yes" if abs(value - mean) <= half else "**no**"
+
+
+def lefm_breakdown(k: dict) -> float | None:
+    """Pressure that makes a straight crack of the flaw's length grow under the confinement:
+    sigma_conf + K_IC / (pi a)^(1/2), a = flaw half-length (Griffith, uniform pressure)."""
+    try:
+        a = 0.5 * float(k["flaw_length"])
+        return float(k["confinement"]) + float(k["K_IC"]) / math.sqrt(math.pi * a)
+    except (KeyError, TypeError, ValueError):
+        return None
 
 
 def _sj_zero(material) -> float:
@@ -169,59 +182,101 @@ class Report:
                 )
 
             attempt("permeability", flow_fig)
-        k = _g(self.r, "kgd", "kgd")
-        d = self.run_dir("kgd")
-        if k and d is not None:
+        self._kgd_figures(figs, attempt)
+        return figs
 
-            def kgd_fig():
-                from fracnet.analysis.kgd import PowerLaw
+    def kgd_variants(self) -> list[tuple[str, dict]]:
+        """The KGD runs of the injection specimen, Eq. 12 as published first."""
+        from fracnet.lab.validate import KGD_VARIANTS
 
+        out = []
+        for v in KGD_VARIANTS:
+            k = _g(self.r, "kgd", v.key)
+            if k and not v.probe:
+                out.append((v.key, k))
+        return out
+
+    @staticmethod
+    def kgd_label(k: dict) -> str:
+        vc = k.get("volume_change", "no")
+        name = "Eq. 12 as published" if vc == "no" else "with the pore-volume change"
+        return (
+            f"{name} (volume_change {vc}, every {k.get('fluid_every')}, m = {k.get('expansion')})"
+        )
+
+    def _kgd_figures(self, figs: dict, attempt) -> None:
+        from fracnet.lab import plots
+        from fracnet.lab.results import read_cracks, read_curve
+
+        variants = [(key, k, self.run_dir(key)) for key, k in self.kgd_variants()]
+        variants = [(key, k, d) for key, k, d in variants if d is not None]
+        if not variants:
+            return
+        first = variants[0][1]
+
+        def kgd_fig():
+            from fracnet.analysis.kgd import PowerLaw
+
+            series = []
+            for _, k, _ in variants:
                 fit = None
                 if k.get("exponent") is not None and k.get("prefactor") is not None:
                     fit = PowerLaw(k["exponent"], k["prefactor"], 0)
-                return plots.plot_kgd_figure(
-                    k["t"],
-                    k["length"],
-                    k["E"],
-                    k["nu"],
-                    k["mu"],
-                    k["Q0"],
-                    k["K_IC"],
-                    self.img / "kgd.png",
-                    fit=fit,
-                    fit_from=k.get("fit_from"),
-                    title="KGD: half-length from the injection point",
+                series.append(
+                    {
+                        "t": k["t"],
+                        "length": k["length"],
+                        "label": self.kgd_label(k),
+                        "fit": fit,
+                        "fit_from": k.get("fit_from"),
+                    }
                 )
+            return plots.plot_kgd_figure(
+                series,
+                first["E"],
+                first["nu"],
+                first["mu"],
+                first["Q0"],
+                first["K_IC"],
+                self.img / "kgd.png",
+                title="KGD: half-length from the injection point",
+            )
 
-            attempt("kgd", kgd_fig)
+        attempt("kgd", kgd_fig)
 
-            def kgd_hist():
-                from fracnet.lab.results import read_curve
-
+        def kgd_hist():
+            series = []
+            for _, k, d in variants:
                 h = read_curve(d / "injection.txt")
-                return plots.plot_history(
-                    h["time"],
-                    h["max_pressure"] / MPa,
-                    self.img / "kgd_pressure.png",
-                    "maximum pore pressure (MPa)",
-                    "KGD injection",
-                    y2=h["cracks"],
-                    y2label="cracks",
+                series.append(
+                    {
+                        "t": h["time"],
+                        "y": h["max_pressure"] / MPa,
+                        "y2": h["cracks"],
+                        "label": self.kgd_label(k),
+                    }
                 )
+            return plots.plot_histories(
+                series,
+                self.img / "kgd_pressure.png",
+                "maximum pore pressure (MPa), solid",
+                "KGD injection",
+                y2label="cracks, dashed",
+            )
 
-            attempt("kgd_pressure", kgd_hist)
-            ks = _g(self.r, "specimens", "kgd") or {}
-            if ks:
+        attempt("kgd_pressure", kgd_hist)
+        ks = _g(self.r, "specimens", "kgd") or {}
+        if ks:
+            for key, k, d in variants:
                 attempt(
-                    "kgd_cracks",
-                    lambda: plots.plot_crack_map(
+                    f"{key}_cracks",
+                    lambda d=d, key=key, k=k: plots.plot_crack_map(
                         read_cracks(d / "cracks.dump"),
-                        self.img / "kgd_cracks.png",
+                        self.img / f"{key}_cracks.png",
                         (0.0, ks["width"], 0.0, ks["height"]),
-                        title="KGD cracks at the end",
+                        title=f"KGD cracks at the end, volume_change {k.get('volume_change')}",
                     ),
                 )
-        return figs
 
     # -------------------------------------------------------------- sections
     def header(self) -> None:
@@ -239,11 +294,22 @@ class Report:
             "",
         )
         if quick:
+            sp = self.r.get("specimens", {})
+
+            def size(key):
+                s = sp.get(key) or {}
+                if "diameter" in s:
+                    return f"D = {s['diameter'] * 1e3:.0f} mm"
+                if "width" in s:
+                    return f"{s['width'] * 1e3:.0f} x {s['height'] * 1e3:.0f} mm"
+                return "n/a"
+
             self.add(
-                "> **QUICK mode** (`make validate QUICK=1`): small specimens (40 x 100 mm UCS "
-                "and tension, D = 50 mm Brazilian disk, 10 x 10 cm KGD) and twice the loading "
-                "rates of the full run. The strengths are those of these small specimens: they "
-                "are not the calibrated full-size values and need not fall in the bands.",
+                f"> **QUICK mode** (`make validate QUICK=1`): small specimens ({size('ucs')} "
+                f"UCS and tension, {size('disk')} Brazilian disk, {size('kgd')} KGD) and "
+                "faster loading than the full run (section 4). The strengths are those of these "
+                "small specimens: they are not the calibrated full-size values and need not "
+                "fall in the bands.",
                 "",
             )
         failures = self.r.get("failures") or []
@@ -405,7 +471,7 @@ class Report:
                 _f(_g(cb, "strength"), MPa, 4),
             ],
             [
-                "direct / Brazilian (crystalline rock: about 0.77)",
+                f"direct / Brazilian (crystalline rock: about {DIRECT_OVER_BRAZILIAN})",
                 _f(ratio(t2t, t2b), 1, 3),
                 _f(ratio(ct, cb), 1, 3),
             ],
@@ -435,8 +501,10 @@ class Report:
             "## 3. Cracks by mode and kind",
             "",
             "Counts of broken bonds at the peak and at the end of each run (the end is "
-            "post-peak: the runs stop when the stress has fallen to 0.8 of the peak, 0.3 for "
-            "the Brazilian test). intra = parallel bond inside a grain, boundary = smooth joint "
+            "post-peak: the runs stop when the stress has fallen to "
+            f"{_g(self.r, 'settings', 'ucs', 'post')} of the peak, "
+            f"{_g(self.r, 'settings', 'brazilian', 'post')} for the Brazilian test). "
+            "intra = parallel bond inside a grain, boundary = smooth joint "
             "between grains. 'intra shear under tension': parallel bonds that failed in the "
             "shear mode while their normal stress was tensile (open point b).",
             "",
@@ -482,8 +550,7 @@ class Report:
         )
         self.figure(
             figs.get("ucs_cracks"),
-            "Calibrated UCS test, cracks at the end (post-peak, "
-            "about 0.8 of the peak; cf. Fig. 12b)",
+            "Calibrated UCS test, cracks at the end (post-peak; cf. Fig. 12b)",
         )
         self.figure(figs.get("tension_cracks"), "Calibrated direct tension test, cracks at the end")
 
@@ -493,28 +560,39 @@ class Report:
             "## 4. Quasi-static loading",
             "",
             "Each calibrated test again at half the platen (grip) speed; the criterion is a "
-            "change of the peak below 2 %.",
+            f"change of the peak below {QUASI_STATIC_TOLERANCE:.0%}. To read that change, the "
+            "same test at the reference speed is also run on one MPI rank instead of "
+            f"{_g(self.r, 'runs', 'calibrated_ucs', 'nprocs') or 'n/a'}: it differs from the "
+            "reference by round-off only (the order of force sums), which the post-peak "
+            "cascade of bond breaks amplifies into a different peak: the run-to-run scatter.",
             "",
         )
         rows = []
+        verdicts = []
         for test, rate in (
             ("ucs", plan.get("ucs_platen")),
             ("tension", plan.get("tension_platen")),
             ("brazilian", plan.get("brazilian_platen")),
         ):
-            a, b = self.lab(f"calibrated_{test}"), self.lab(f"calibrated_{test}_half_rate")
-            pa, pb = _g(a, "strength"), _g(b, "strength")
-            change = (pb / pa - 1) if pa and pb else None
+            pa = _g(self.lab(f"calibrated_{test}"), "strength")
+            ph = _g(self.lab(f"calibrated_{test}_half_rate"), "strength")
+            p1 = _g(self.lab(f"calibrated_{test}_np1"), "strength")
+            change = (ph / pa - 1) if pa and ph else None
+            scatter = (p1 / pa - 1) if pa and p1 else None
+            ok = None if change is None else abs(change) < QUASI_STATIC_TOLERANCE
             rows.append(
                 [
                     test,
                     f"{rate} m/s",
                     _f(pa, MPa, 4),
-                    _f(pb, MPa, 4),
-                    _f(change * 100 if change is not None else None, 1, 2, "%"),
-                    ("yes" if abs(change) < 0.02 else "**no**") if change is not None else "n/a",
+                    _f(ph, MPa, 4),
+                    _f(None if change is None else change * 100, 1, 2, "%"),
+                    "n/a" if ok is None else ("yes" if ok else "**no**"),
+                    _f(p1, MPa, 4),
+                    _f(None if scatter is None else scatter * 100, 1, 2, "%"),
                 ]
             )
+            verdicts.append((test, change, scatter, ok))
         a, b = self.lab("calibrated_ucs"), self.lab("calibrated_ucs_half_dt")
         if b:
             pa, pb = _g(a, "strength"), _g(b, "strength")
@@ -526,21 +604,54 @@ class Report:
                     _f(pa, MPa, 4),
                     _f(pb, MPa, 4),
                     _f(change * 100 if change is not None else None, 1, 2, "%"),
-                    "(reference)",
+                    "(time-step check)",
+                    "",
+                    "",
                 ]
             )
         self.table(
-            ["test", "speed of each platen", "peak (MPa)", "peak at half (MPa)", "change", "< 2 %"],
+            [
+                "test",
+                "speed of each platen",
+                "peak (MPa)",
+                "peak at half speed (MPa)",
+                "change",
+                f"< {QUASI_STATIC_TOLERANCE:.0%}",
+                "peak on 1 rank (MPa)",
+                "1 rank vs reference",
+            ],
             rows,
         )
-        self.add(
-            "The Brazilian peak is set by where the first crack runs after local crushing under "
-            "the flat platens (a coarse disk: about 38 particles across D = 100 mm); it varies "
-            "by about 10 % between equivalent runs (docs/lab.md), so its rate check measures "
-            "that scatter rather than inertia. The half-time-step row shows the scatter of a "
-            "UCS peak between runs that differ only in round-off-level detail.",
-            "",
-        )
+        text = []
+        for test, change, scatter, ok in verdicts:
+            if change is None:
+                continue
+            if ok:
+                text.append(f"{test}: the half-speed peak is within {QUASI_STATIC_TOLERANCE:.0%}.")
+            elif scatter is not None and abs(scatter) >= 0.5 * abs(change):
+                text.append(
+                    f"{test}: the half-speed change ({change:+.1%}) is of the size of the "
+                    f"round-off scatter ({scatter:+.1%}), so this run cannot show a "
+                    f"{QUASI_STATIC_TOLERANCE:.0%} rate effect either way; the criterion is "
+                    "not met as stated."
+                )
+            else:
+                text.append(
+                    f"{test}: the half-speed change ({change:+.1%}) exceeds both the "
+                    f"{QUASI_STATIC_TOLERANCE:.0%} criterion and the round-off scatter"
+                    + (f" ({scatter:+.1%})" if scatter is not None else "")
+                    + ": the test is rate dependent at this speed."
+                )
+        disk = _g(self.r, "specimens", "disk") or {}
+        braz = _g(self.r, "specimens", "brazilian") or {}
+        if disk.get("diameter") and braz.get("radius_mean"):
+            text.append(
+                f"The Brazilian disk is coarse: {disk['particles']} particles, about "
+                f"{disk['diameter'] / (2 * braz['radius_mean']):.0f} particle diameters across "
+                f"D = {disk['diameter'] * 1e3:.0f} mm, loaded through glued pole caps (jaws)."
+            )
+        if text:
+            self.add(" ".join(text), "")
 
     def calibration(self) -> None:
         rec_path = (
@@ -640,15 +751,19 @@ class Report:
         )
         self.table(["material", "reference", "E intact (GPa)", "nu intact"], rows)
         pb, lin = self.lab("table2_elastic_pb"), self.lab("table2_elastic_linear")
+        su = _g(self.r, "specimens", "ucs") or {}
+        coord = 2 * su["bonds"] / su["particles"] if su.get("particles") else None
+        gbf = su["grain_boundary_bonds"] / su["bonds"] if su.get("bonds") else None
         if pb and lin and pb.get("E") and lin.get("E"):
             self.add(
                 f"With Table 2 as published neither reading comes near the paper's E = 66.2 GPa, "
                 f"nu = 0.24: `pb` gives {_f(pb['E'], GPa, 3)} GPa / {_f(pb['nu'], 1, 2)}, "
                 f"`linear` {_f(lin['E'], GPa, 3)} GPa / {_f(lin['nu'], 1, 2)}; the two "
                 f"differ by {_f(abs(lin['E'] / pb['E'] - 1) * 100, 1, 2)} % in E and hardly in "
-                "nu, far less than the gap to Table 1, which comes from the packing (about 4 "
-                "bonds per particle, grain boundaries as half of all bonds) rather than from "
-                "this choice. The published values therefore cannot settle the reading; we "
+                "nu, far less than the gap to Table 1, which comes from the packing "
+                f"({_f(coord, 1, 3)} bonds per particle, grain boundaries "
+                f"{_f(gbf, 1, 2)} of all bonds) rather than from this choice. "
+                "The published values therefore cannot settle the reading; we "
                 "keep `pb` (the default of `fracnet.bonds`, which every deck and the material "
                 "format use) and calibrated with it: the calibrated moduli absorb the "
                 "difference.",
@@ -717,19 +832,31 @@ class Report:
         )
         ct, cb = self.lab("calibrated_tension"), self.lab("calibrated_brazilian")
         st, sb = _g(ct, "strength"), _g(cb, "strength")
-        self.add(
+        ratio = st / sb if st and sb else None
+        text = (
             "**(c) Which tensile strength 9.3 MPa is.** Martin's 9.3 +- 1.3 MPa is a Brazilian "
             "(indirect) strength (physics-notes); the paper compared its *direct* tension "
             "test with it (Table 1, Sect. 3.2). To reproduce Table 1 we do the same: the "
             "calibration targets the direct-tension strength. Physically, direct tension of "
-            "crystalline rock is about 0.77 x Brazilian, i.e. about 7.2 MPa for this granite, "
-            "outside the 9.3 +- 1.3 band. Our calibrated set gives direct "
-            f"{_f(st, MPa, 3)} MPa and Brazilian {_f(sb, MPa, 3)} MPa (direct/Brazilian "
-            f"{_f(st / sb if st and sb else None, 1, 2)}): the disk model does not reproduce "
-            "the rock's direct/Brazilian ratio, a known limit of flat-platen Brazilian tests on "
-            "coarse bonded-disk specimens (section 4).",
-            "",
+            f"crystalline rock is about {DIRECT_OVER_BRAZILIAN} x Brazilian, i.e. about "
+            f"{DIRECT_OVER_BRAZILIAN * TARGETS['tension'][0] / MPa:.1f} MPa for this granite. "
+            f"Our calibrated set gives direct {_f(st, MPa, 3)} MPa and Brazilian "
+            f"{_f(sb, MPa, 3)} MPa: direct/Brazilian {_f(ratio, 1, 2)}"
         )
+        if ratio is not None:
+            near = abs(ratio / DIRECT_OVER_BRAZILIAN - 1) <= 0.15
+            text += (
+                f", {'within' if near else 'outside'} 15 % of the rock's {DIRECT_OVER_BRAZILIAN}. "
+            )
+            sb_band = _band(sb, "tension")
+            text += (
+                "Read as the Brazilian strength Martin measured, our Brazilian value is "
+                + ("inside" if sb_band == "yes" else "outside")
+                + " the 9.3 +- 1.3 MPa band."
+            )
+        else:
+            text += "."
+        self.add(text, "")
 
     def permeability(self, figs) -> None:
         p = self.r.get("permeability")
@@ -804,56 +931,80 @@ class Report:
         )
 
     def kgd(self, figs) -> None:
-        k = _g(self.r, "kgd", "kgd")
         self.add("## 8. KGD hydraulic fracture", "")
-        if not k:
+        variants = self.kgd_variants()
+        if not variants:
             self.add("*(not run: see failed stages)*", "")
             return
-        ks = _g(self.r, "specimens", "kgd") or {}
         from fracnet.analysis.kgd import plane_strain_modulus
 
+        k = variants[0][1]
+        ks = _g(self.r, "specimens", "kgd") or {}
         Ep = plane_strain_modulus(k["E"], k["nu"])
+        runs = ", ".join(f"`{key}`: {self.kgd_label(v)}" for key, v in variants)
         self.add(
             f"Specimen {_f(ks.get('width'), 0.01, 3)} x {_f(ks.get('height'), 0.01, 3)} cm with "
-            "one horizontal 2 cm flaw at the centre, the full domain (both wings; no half "
-            f"symmetry). Injection at the constant **total** rate Q0 = {_f(k['Q0'], 1, 3)} "
-            "m^2/s per metre into the flaw pores (the paper's q'), `fix pore/network` with "
-            "`scheme limited 0.5`, `every 10`, Table 2's hydraulic parameters and Eq. 12 as "
-            f"published (`volume_change no`); 1 MPa servo confinement on all sides; densities "
+            f"one horizontal {_f(k.get('flaw_length'), 0.01, 2)} cm flaw at the centre, the full "
+            "domain (both wings; no half symmetry). Injection at the constant **total** rate "
+            f"Q0 = {_f(k['Q0'], 1, 3)} m^2/s per metre into the flaw pores (the paper's q'), "
+            "`fix pore/network` with `scheme limited 0.5`, Table 2's hydraulic parameters; "
+            f"{_f(k.get('confinement'), MPa, 3)} MPa servo confinement on all sides; densities "
             f"x {_f(k['density_scale'], 1, 3)} with dt = {_f(k['dt'], 1, 2)} s (mass scaling, "
             "docs/lab.md). The closed forms use the calibrated specimen's measured "
             f"E = {_f(k['E'], GPa, 3)} GPa, nu = {_f(k['nu'], 1, 3)} (E' = {_f(Ep, GPa, 3)} GPa), "
             f"mu = {_f(k['mu'], 1, 2)} Pa s, K_IC = {_f(k['K_IC'], MPa, 3)} MPa m^0.5: "
-            f"dimensionless toughness K = {_f(k['dimensionless_toughness'], 1, 3)}. The "
-            "half-length is the crack trajectory from each flaw tip (cracks linked within "
-            "3.2 mean radii), averaged over the two tips, plus the flaw half-length (1 cm): "
-            "measured from the injection point.",
+            f"dimensionless toughness K = {_f(k['dimensionless_toughness'], 1, 3)}, between the "
+            "vertices, so the KGD half-length lies between the K-vertex (K large) and the "
+            "M-vertex (K = 0) curves, both proportional to t^(2/3). The half-length is the crack "
+            f"trajectory from each flaw tip (cracks linked within {_f(k.get('link_radii'), 1, 2)} "
+            "mean radii), averaged over the two tips, plus the flaw half-length: measured from "
+            f"the injection point. Runs: {runs}.",
+            "",
+            "The two runs differ only in Eq. 12. As published it updates a pore's pressure from "
+            "the net channel inflow alone, so a pore whose area grows keeps its pressure: an "
+            "opening crack costs no fluid. `volume_change yes` subtracts the pore-area change, "
+            "dP = Kf (sum q dt - dVd) / Vd (physics-notes), so the opening fracture has to be "
+            "filled with injected fluid, as in the KGD model; the fluid then acts as a stiff "
+            "spring on the particles and the coupling needs a fluid update every mechanical step "
+            "(docs/physics-fluid.md).",
             "",
         )
+
+        def edge(v):
+            return f"{_f(v['t_end'], 1, 3)} s" + (
+                " (fracture reached the edge zone)" if v.get("stopped_at_edge") else ""
+            )
+
+        def fit(v):
+            return f"{_f(v['exponent'], 1, 3)} (t >= {_f(v['fit_from'], 1, 3)} s)"
+
+        rows_spec = [
+            ("first crack (breakdown) after", lambda v: _f(v["breakdown_time"], 1, 3, "s")),
+            ("max pore pressure before it", lambda v: _f(v["breakdown_pressure"], MPa, 3, "MPa")),
+            (
+                "LEFM estimate sigma_conf + K_IC / (pi a)^(1/2), a = flaw half-length",
+                lambda v: _f(lefm_breakdown(v), MPa, 3, "MPa"),
+            ),
+            ("max pore pressure overall", lambda v: _f(v["peak_pressure"], MPa, 3, "MPa")),
+            ("end of the run", edge),
+            ("cracks", lambda v: str(v["cracks"])),
+            ("half-length at the end", lambda v: _f(v["l_end"], 1, 3, "m")),
+            ("fitted exponent n of l = A t^n (KGD: 2/3)", fit),
+            ("l / l(M-vertex) at the end", lambda v: _f(v["ratio_m"], 1, 3)),
+            ("l / l(K-vertex) at the end", lambda v: _f(v["ratio_k"], 1, 3)),
+            ("l / l(paper Eq. 26, C = 0.539, E')", lambda v: _f(v["ratio_c539"], 1, 3)),
+            ("l / l(paper Eq. 26, C = 0.515, E')", lambda v: _f(v["ratio_c515"], 1, 3)),
+            ("injected volume Q0 t", lambda v: _f(v.get("injected_volume"), 1, 3, "m^2")),
+            (
+                "increase of the summed pore areas (opening volume)",
+                lambda v: _f(v.get("opening_volume"), 1, 3, "m^2"),
+            ),
+            ("opening volume / injected volume", lambda v: _f(v.get("opening_fraction"), 1, 3)),
+            ("wall time", lambda v: _f(v.get("wall_time"), 1, 3, "s")),
+        ]
         self.table(
-            ["quantity", "value"],
-            [
-                ["first crack (breakdown) after", _f(k["breakdown_time"], 1, 3, "s")],
-                [
-                    "max pore pressure before it / overall",
-                    f"{_f(k['breakdown_pressure'], MPa, 3)} / {_f(k['peak_pressure'], MPa, 3)} MPa",
-                ],
-                [
-                    "end of the run",
-                    f"{_f(k['t_end'], 1, 3)} s"
-                    + (" (the fracture reached the edge zone)" if k.get("stopped_at_edge") else ""),
-                ],
-                ["cracks", str(k["cracks"])],
-                ["half-length at the end", _f(k["l_end"], 1, 3, "m")],
-                [
-                    "fitted exponent n of l = A t^n (t >= " + _f(k["fit_from"], 1, 3) + " s)",
-                    _f(k["exponent"], 1, 3) + " (KGD: 2/3)",
-                ],
-                ["l / l(M-vertex) at the end", _f(k["ratio_m"], 1, 3)],
-                ["l / l(K-vertex) at the end", _f(k["ratio_k"], 1, 3)],
-                ["l / l(paper Eq. 26, C = 0.539, E')", _f(k["ratio_c539"], 1, 3)],
-                ["l / l(paper Eq. 26, C = 0.515, E')", _f(k["ratio_c515"], 1, 3)],
-            ],
+            ["quantity", *(self.kgd_label(v) for _, v in variants)],
+            [[label, *(fn(v) for _, v in variants)] for label, fn in rows_spec],
         )
         self.figure(
             figs.get("kgd"),
@@ -863,28 +1014,18 @@ class Report:
         self.figure(
             figs.get("kgd_pressure"), "Maximum pore pressure and crack count during the injection"
         )
-        self.figure(figs.get("kgd_cracks"), "KGD cracks at the end of the run")
-        exp = k.get("exponent")
-        if exp is not None and math.isfinite(exp):
-            verdict = (
-                "close to the 2/3 of both vertices"
-                if abs(exp - 2 / 3) < 0.15
-                else "not the 2/3 of the KGD solutions"
+        for key, v in variants:
+            self.figure(
+                figs.get(f"{key}_cracks"), f"KGD cracks at the end of the run, {self.kgd_label(v)}"
             )
-            self.add(
-                f"The fitted exponent {exp:.2f} is {verdict}. In this model the pressure builds up "
-                f"in the flaw until the first bonds break ({_f(k['breakdown_pressure'], MPa, 3)} "
-                "MPa), and the fluid stored by compressibility in the pores (Eq. 12 without the "
-                "pore-area change) does not have to fill the opening fracture, so once it grows "
-                "nothing ties its length to the injected volume as in the KGD solutions. The "
-                "paper tuned a_c0 and m against this benchmark; we kept Table 2's values.",
-                "",
-            )
+        self.add(*self.kgd_discussion(variants), "")
+        for key, pr in (_g(self.r, "kgd_probe") or {}).items():
+            self.add(self.kgd_probe_text(key, pr, variants), "")
         ms = {key: v for key, v in (_g(self.r, "kgd") or {}).items() if key.startswith("kgd_small")}
         if ms:
             self.add(
-                "Mass-scaling check on the small KGD specimen (10 x 10 cm): real densities with "
-                "dt = 1e-7 s against densities x 100 with dt = 1e-6 s.",
+                "Mass-scaling check on the small KGD specimen (10 x 10 cm, Eq. 12 as published): "
+                "real densities with dt = 1e-7 s against densities x 100 with dt = 1e-6 s.",
                 "",
             )
             self.table(
@@ -913,6 +1054,119 @@ class Report:
                 ],
             )
 
+    @staticmethod
+    def kgd_probe_text(key: str, pr: dict, variants: list[tuple[str, dict]]) -> str:
+        """The run with the pore-volume term and Table 2's m (expected to blow up)."""
+        m, kf = pr.get("expansion"), pr.get("bulk_modulus")
+        jump = -kf * (m - 1) if m is not None and kf is not None else None
+        ref = next((v for _, v in variants if v.get("volume_change") == "yes"), None)
+        first = pr.get("first_crack")
+        text = (
+            f"Why m = {_f((ref or {}).get('expansion'), 1, 3)} in the run with the pore-volume "
+            f"term: Eq. 13 multiplies the area of every pore next to a broken channel by m, so "
+            f"with Table 2's m = {_f(m, 1, 3)} a new crack makes Vd jump by a factor m in one "
+            f"update and the term drops the pressure of those pores by Kf (m - 1) = "
+            f"{_f(None if jump is None else -jump, MPa, 4)} MPa of suction. The same run with "
+            f"m = {_f(m, 1, 3)} (`{key}`, injection cut at {_f(pr.get('tinject'), 1, 3)} s) "
+        )
+        if pr.get("error"):
+            text += (
+                f"stopped at t = {_f(pr.get('t_reached'), 1, 3)} s (last history row) with "
+                f"`{pr['error']}`; "
+            )
+        else:
+            text += f"ran to t = {_f(pr.get('t_reached'), 1, 3)} s without an error; "
+        if first is not None:
+            text += f"its first crack appeared at {_f(first, 1, 3)} s"
+        else:
+            text += "its history shows no crack up to that last row"
+        text += f" ({pr.get('cracks')} cracks in the last row)"
+        if ref and ref.get("breakdown_time") is not None:
+            text += (
+                f"; the run with m = {_f(ref.get('expansion'), 1, 3)} had its first crack at "
+                f"{_f(ref['breakdown_time'], 1, 3)} s"
+            )
+        return text + "."
+
+    @staticmethod
+    def kgd_discussion(variants: list[tuple[str, dict]]) -> list[str]:
+        """Generated reading of the KGD runs: every statement follows from the numbers."""
+        out = []
+
+        def num(x) -> float | None:
+            return float(x) if x is not None and math.isfinite(float(x)) else None
+
+        for _, v in variants:
+            name = "As published" if v.get("volume_change") == "no" else "With the pore-volume term"
+            n, rm, rk = num(v.get("exponent")), num(v.get("ratio_m")), num(v.get("ratio_k"))
+            fr = num(v.get("opening_fraction"))
+            parts = []
+            if n is not None:
+                close = abs(n - 2 / 3) <= KGD_EXPONENT_TOLERANCE
+                parts.append(
+                    f"the fitted exponent is {n:.2f}, "
+                    + ("close to" if close else "not")
+                    + f" the KGD 2/3 (within {KGD_EXPONENT_TOLERANCE})"
+                )
+            else:
+                parts.append("no exponent could be fitted (fewer than three growing samples)")
+            if rm is not None and rk is not None:
+                if rk >= 1 and rm <= 1:
+                    where = "between the K- and M-vertex curves, where the KGD solution lies"
+                elif rm > 1:
+                    where = f"{rm:.2g} times the M-vertex length, above both vertex curves"
+                else:
+                    where = f"{rk:.2g} times the K-vertex length, below both vertex curves"
+                parts.append(f"the final half-length is {where}")
+            if fr is not None:
+                if fr > 1:
+                    parts.append(
+                        f"the pores opened by {fr:.3g} times the injected volume, so fluid "
+                        "volume was created as they opened"
+                    )
+                else:
+                    parts.append(
+                        f"the pore-area increase is {fr:.3g} of the injected volume (the rest is "
+                        "stored by compressing the fluid, in the fracture and in the intact "
+                        "pores it leaks into)"
+                    )
+            out.append(f"{name}: " + "; ".join(parts) + ".")
+        if len(variants) == 2:
+            a, b = variants[0][1], variants[1][1]
+            na, nb = num(a.get("exponent")), num(b.get("exponent"))
+            if na is not None and nb is not None:
+                closer = "closer to" if abs(nb - 2 / 3) < abs(na - 2 / 3) else "not closer to"
+                out.append(
+                    f"Adding the pore-volume term changes the exponent from {na:.2f} to {nb:.2f}, "
+                    f"{closer} 2/3."
+                )
+            pa, pb = num(a.get("breakdown_pressure")), num(b.get("breakdown_pressure"))
+            pl = lefm_breakdown(a)
+            if pa is not None and pb is not None:
+                out.append(
+                    f"Breakdown pressure {pa / MPa:.3g} MPa as published, {pb / MPa:.3g} MPa with "
+                    "the term"
+                    + (
+                        f", against {pl / MPa:.3g} MPa for a straight crack of the flaw's length "
+                        "in linear elastic fracture mechanics (confinement + K_IC / (pi a)^(1/2))."
+                        if pl is not None
+                        else "."
+                    )
+                )
+            la, lb = num(a.get("ratio_m")), num(b.get("ratio_m"))
+            if la is not None and lb is not None:
+                out.append(
+                    f"At the end, l / l_M is {la:.3g} as published and {lb:.3g} with the term."
+                )
+        out.append(
+            "Not isolated by these runs, and so not claimed as causes: the half-length counts "
+            "broken bonds, which can run ahead of the fluid; the crack apertures come from the "
+            "crack-aperture law of Table 2 (a_c0, m), which the paper determined against this "
+            "benchmark (Sect. 3.2) and which we kept unchanged; the full domain has a flaw at "
+            "the centre instead of the paper's half model; densities are scaled."
+        )
+        return [" ".join(out)]
+
     def timings(self) -> None:
         self.add("## 9. Timings and commands", "")
         st = self.r.get("stages", {})
@@ -922,7 +1176,15 @@ class Report:
         )
         runs = self.r.get("runs", {})
         self.table(
-            ["run", "test", "ranks", "steps", "wall time", "us per particle-step"],
+            [
+                "run",
+                "test",
+                "ranks",
+                "steps",
+                "wall time",
+                "us per particle-step",
+                "lost-atom / lost-bond warnings",
+            ],
             [
                 [
                     key,
@@ -931,9 +1193,17 @@ class Report:
                     str(v.get("steps")),
                     _f(v["wall_time"], 1, 3, "s"),
                     self._cost(key, v),
+                    f"{v.get('lost_atom_warnings', 'n/a')} / {v.get('lost_bond_warnings', 'n/a')}",
                 ]
                 for key, v in runs.items()
             ],
+        )
+        self.add(
+            "us per particle-step = wall time x ranks / (steps x particles). Lost-atom and "
+            "lost-bond warnings: post-peak, disks ejected through the free sides and broken "
+            "joints stretched beyond the ghost cutoff are dropped with a warning (the decks' "
+            "`thermo_modify lost warn lost/bond warn`).",
+            "",
         )
         self.add(
             "Commands: `" + self.r.get("command", "") + "` runs `" + self.r.get("argv", "") + "`. "

@@ -11,12 +11,14 @@ Stages (each timed; a failing stage is reported and makes the exit status non-ze
 1. specimens: the lab presets of ``inputs/lab/`` (``inputs/lab/quick/`` with ``--quick``);
 2. laboratory tests (UCS, direct tension, Brazilian) with Table 2 as published and with the
    calibrated material ``inputs/materials/lac_du_bonnet_calibrated.toml``;
-3. quasi-static check: the calibrated tests at half the loading rate (and, full mode only,
-   the UCS at half the time step);
+3. quasi-static check: the calibrated tests at half the loading rate, the same tests on one
+   MPI rank (round-off-level scatter) and, full mode only, the UCS at half the time step;
 4. elastic runs (bonds unbreakable) for both readings of the smooth-joint stiffness factors;
 5. permeability: Eq. 25 and Darcy through ``fix pore/network``;
-6. KGD: injection into the flaw of the KGD specimen (full mode: plus a mass-scaling check on
-   the small KGD specimen);
+6. KGD: injection into the flaw of the KGD specimen, twice: Eq. 12 as published
+   (``volume_change no``, fluid update every 10 steps) and with the pore-volume change term
+   (``volume_change yes``, every step); full mode: plus a mass-scaling check on the small KGD
+   specimen (``volume_change no``);
 7. the report, figures and ``validation.json``.
 
 Every number of the report comes from this run (or, for the calibration search, from the
@@ -45,6 +47,41 @@ REPO = TEMPLATE_DIR.parents[1]
 CALIBRATED = REPO / "inputs" / "materials" / "lac_du_bonnet_calibrated.toml"
 #: K_IC of Lac du Bonnet granite (paper Sect. 3.2, Martin 1997), Pa m^0.5.
 K_IC = 1.72e6
+#: Fluid-update interval (mechanical steps) of the KGD runs per ``volume_change``: the
+#: pore-volume term makes the fluid a stiff spring on the particles, and the staggered
+#: coupling then needs an update every step (docs/physics-fluid.md).
+KGD_FLUID_EVERY = {"no": 10, "yes": 1}
+
+
+@dataclasses.dataclass(frozen=True)
+class KGDVariant:
+    """One KGD run on the injection specimen.
+
+    ``expansion`` overrides the material's m of Eq. 13 (``None``: Table 2's value);
+    ``probe`` marks a run expected to become unstable: it is stopped at
+    ``probe_factor`` x the breakdown time of the run before it, and a LAMMPS error is a
+    result, not a failed stage.
+    """
+
+    key: str
+    volume_change: str
+    expansion: float | None = None
+    probe: bool = False
+    probe_factor: float = 1.5
+
+
+#: The KGD runs: Eq. 12 as published; with the pore-volume term and m = 1 (a crack adds no
+#: pore area of its own: the opening is the particles' motion); with the term and Table 2's
+#: m, which makes the pressure of every pore next to a new crack jump by -Kf (m - 1).
+KGD_VARIANTS = (
+    KGDVariant("kgd", "no"),
+    KGDVariant("kgd_vc", "yes", expansion=1.0),
+    KGDVariant("kgd_vc_m", "yes", probe=True),
+)
+#: Cracks closer than this many mean radii are linked on a KGD crack trajectory.
+KGD_LINK_RADII = 3.2
+#: Servo confinement of the KGD deck (inputs/lab/kgd.in default), Pa.
+KGD_CONFINEMENT = 1.0e6
 
 
 @dataclasses.dataclass(frozen=True)
@@ -64,6 +101,7 @@ class Plan:
     kgd_dt: float
     dt_check: bool
     mass_check: bool
+    kgd_vc_tinject: float = 0.1  # injection time of the volume_change runs (every step: costly)
 
 
 FULL = Plan(
@@ -80,6 +118,7 @@ FULL = Plan(
     dt=1.0e-7,
     perm_steps=16000,
     kgd_tinject=0.3,
+    kgd_vc_tinject=0.2,
     kgd_edge=0.02,
     kgd_density_scale=100.0,
     kgd_dt=1.0e-6,
@@ -99,6 +138,7 @@ QUICK = Plan(
     dt=1.0e-7,
     perm_steps=4000,
     kgd_tinject=0.1,
+    kgd_vc_tinject=0.1,
     kgd_edge=0.01,
     kgd_density_scale=100.0,
     kgd_dt=1.0e-6,
@@ -137,29 +177,51 @@ class Validation:
         self.log(f"   {name}: {status} ({wall:.0f} s)")
 
     def _record_run(self, key: str, run, extra: dict | None = None) -> None:
-        cmd = (run.directory / "command.txt").read_text().splitlines()[-1]
+        self._record(key, run.test, run.directory, run.wall_time, run.nprocs, extra)
+
+    def _record(
+        self,
+        key: str,
+        test: str,
+        directory: Path,
+        wall_time: float,
+        nprocs: int,
+        extra: dict | None = None,
+    ) -> None:
+        """Command, steps, wall time and the lost-atom/bond warnings of a run."""
+        cmd = (directory / "command.txt").read_text().splitlines()[-1]
         steps = None
-        log = run.directory / "log.lammps"
+        lost_atoms = lost_bonds = 0
+        log = directory / "log.lammps"
         if log.is_file():
             for line in log.read_text().splitlines():
                 if line.startswith("Loop time of"):
                     words = line.split()
                     steps = (steps or 0) + int(words[words.index("for") + 1])
+                elif line.startswith("WARNING: Lost atoms"):
+                    lost_atoms += 1
+                elif line.startswith("WARNING: Bond atoms missing"):
+                    lost_bonds += 1
         self.results["runs"][key] = {
-            "test": run.test,
-            "directory": str(run.directory),
-            "wall_time": run.wall_time,
-            "nprocs": run.nprocs,
+            "test": test,
+            "directory": str(directory),
+            "wall_time": wall_time,
+            "nprocs": nprocs,
             "steps": steps,
+            "lost_atom_warnings": lost_atoms,
+            "lost_bond_warnings": lost_bonds,
             "command": cmd,
             **(extra or {}),
         }
 
-    def _lab(self, key: str, test: str, material, spec: Path, settings) -> dict:
+    def _lab(
+        self, key: str, test: str, material, spec: Path, settings, nprocs: int | None = None
+    ) -> dict:
         from fracnet.lab.results import analyse_run
         from fracnet.lab.runner import run_lab_test
 
-        run = run_lab_test(test, spec, self.out / "runs" / key, material, settings, self.nprocs)
+        nprocs = self.nprocs if nprocs is None else nprocs
+        run = run_lab_test(test, spec, self.out / "runs" / key, material, settings, nprocs)
         res = analyse_run(run.directory, test).to_dict()
         self._record_run(key, run, {"material": material.name})
         self.results.setdefault("lab", {})[key] = res
@@ -184,7 +246,7 @@ class Validation:
             "max_strain": {"ucs": 0.02, "tension": 0.005, "brazilian": 0.02}[test],
         }
         if test == "brazilian":
-            base["post"] = 0.3  # local crushing at the platens drops the load first
+            # the split comes with a few tens of breaks; the load can dip before any
             base["min_cracks"] = 10
         base.update(kw)
         return LabSettings(**base)
@@ -215,6 +277,7 @@ class Validation:
                 "pores": s["network"]["pores"],
                 "channels": s["network"]["channels"],
                 "flaws": len(spec.params.flaws),
+                "radius_mean": s["particles"]["radius_mean"],
                 "wall_time": time.perf_counter() - t0,
             }
             self.specimens[key] = d
@@ -229,6 +292,9 @@ class Validation:
         }
         self.specimens["disk"] = disk
         self.results["specimens"] = info
+        self.results["settings"] = {
+            t: dataclasses.asdict(self._settings(t)) for t in ("ucs", "tension", "brazilian")
+        }
 
     def lab_tests(self) -> None:
         for tag, mat in (("table2", self.table2), ("calibrated", self.calibrated)):
@@ -262,6 +328,17 @@ class Validation:
                 self.specimens[spec],
                 self._settings(test, platen=0.5 * v),
             )
+            if self.nprocs != 1:
+                # the same run on one rank differs from the reference by round-off only: the
+                # scatter against which a 2 % rate effect has to be read
+                self._lab(
+                    f"calibrated_{test}_np1",
+                    test,
+                    self.calibrated,
+                    self.specimens[spec],
+                    self._settings(test),
+                    nprocs=1,
+                )
         if p.dt_check:
             self._lab(
                 "calibrated_ucs_half_dt",
@@ -314,8 +391,19 @@ class Validation:
             f"{res.darcy_solve:.3e}), ratio {res.ratio:.2f}"
         )
 
-    def _kgd_run(self, key: str, spec_key: str, density_scale: float, dt: float, tinject, edge):
-        from fracnet.lab.flow import analyse_kgd
+    def _kgd_run(
+        self,
+        key: str,
+        spec_key: str,
+        density_scale: float,
+        dt: float,
+        tinject: float,
+        edge: float,
+        volume_change: str = "no",
+        expansion: float | None = None,
+        probe: bool = False,
+    ) -> None:
+        from fracnet.lab.flow import HISTORY, analyse_kgd, probe_history
         from fracnet.lab.runner import run_deck
 
         spec = self.specimens[spec_key]
@@ -323,24 +411,63 @@ class Validation:
         flaw = par["flaws"][0]
         mat = self.calibrated
         Q0 = 4.0e-6
-        run = run_deck(
-            "kgd",
-            spec,
-            self.out / "runs" / key,
-            mat,
-            {
-                "Q": Q0,
-                "dt": dt,
-                "tinject": tinject,
-                "edge": edge,
-                "consol": int(round(5.0e-3 / dt)),
-                "chunk": int(round(2.0e-3 / dt)),
-                "every": int(round(5.0e-4 / dt)),
-            },
-            nprocs=self.nprocs,
-            density_scale=density_scale,
-        )
-        self._record_run(key, run, {"material": mat.name, "density_scale": density_scale})
+        fluid_every = KGD_FLUID_EVERY[volume_change]
+        fluidx = f"volume_change {volume_change}"
+        if expansion is not None:
+            fluidx += f" expansion {expansion:g}"
+        info = {
+            "volume_change": volume_change,
+            "fluid_every": fluid_every,
+            "expansion": expansion if expansion is not None else mat.hydraulic.expansion,
+            "bulk_modulus": mat.hydraulic.bulk_modulus,
+            "tinject": tinject,
+        }
+        t0 = time.perf_counter()
+        try:
+            run = run_deck(
+                "kgd",
+                spec,
+                self.out / "runs" / key,
+                mat,
+                {
+                    "Q": Q0,
+                    "dt": dt,
+                    "tinject": tinject,
+                    "edge": edge,
+                    "consol": int(round(5.0e-3 / dt)),
+                    "chunk": int(round(2.0e-3 / dt)),
+                    "every": int(round(5.0e-4 / dt)),
+                    "confine": KGD_CONFINEMENT,
+                    "fevery": fluid_every,
+                    "fluidx": fluidx,
+                },
+                nprocs=self.nprocs,
+                density_scale=density_scale,
+            )
+        except RuntimeError as exc:
+            if not probe:
+                raise
+            directory = self.out / "runs" / key
+            self._record(
+                key,
+                "kgd",
+                directory,
+                time.perf_counter() - t0,
+                self.nprocs,
+                {**info, "failed": True},
+            )
+            d = probe_history(directory / HISTORY)
+            d.update(info, error=lammps_error_text(str(exc)))
+            self.results.setdefault("kgd_probe", {})[key] = d
+            self.log(f"   {key}: stopped as expected: {d['error']}")
+            return
+        self._record_run(key, run, {"material": mat.name, "density_scale": density_scale, **info})
+        if probe:
+            d = probe_history(run.directory / HISTORY)
+            d.update(info, error=None)
+            self.results.setdefault("kgd_probe", {})[key] = d
+            self.log(f"   {key}: ran to {d['t_reached']:.4g} s without an error")
+            return
         lab = self.results.get("lab", {}).get("calibrated_ucs", {})
         E, nu = lab.get("E") or TARGETS["E"][0], lab.get("nu") or TARGETS["nu"][0]
         r = analyse_kgd(
@@ -353,21 +480,50 @@ class Validation:
             mat.hydraulic.viscosity,
             Q0,
             K_IC,
-            link_length=3.2 * par["particles"]["radius_mean"],
+            link_length=KGD_LINK_RADII * par["particles"]["radius_mean"],
         )
         d = r.to_dict()
         d.update({"E": E, "nu": nu, "Q0": Q0, "K_IC": K_IC, "mu": mat.hydraulic.viscosity})
-        d["density_scale"] = density_scale
-        d["dt"] = dt
+        d.update(info)
+        d.update(
+            {
+                "density_scale": density_scale,
+                "dt": dt,
+                "link_radii": KGD_LINK_RADII,
+                "flaw_length": flaw["length"],
+                "confinement": KGD_CONFINEMENT,
+                "wall_time": run.wall_time,
+            }
+        )
         self.results.setdefault("kgd", {})[key] = d
         self.log(
             f"   {key}: l_end {r.l_end:.4f} m at {r.t_end:.4f} s, exponent {r.exponent:.2f}, "
-            f"l/l_M {r.ratio_m:.2f}, l/l_K {r.ratio_k:.2f} ({run.wall_time:.0f} s)"
+            f"l/l_M {r.ratio_m:.2f}, l/l_K {r.ratio_k:.2f}, opening/injected "
+            f"{r.opening_fraction:.3g} ({run.wall_time:.0f} s)"
         )
 
     def kgd(self) -> None:
         p = self.plan
-        self._kgd_run("kgd", "kgd", p.kgd_density_scale, p.kgd_dt, p.kgd_tinject, p.kgd_edge)
+        for v in KGD_VARIANTS:
+            tinject = p.kgd_tinject if v.volume_change == "no" else p.kgd_vc_tinject
+            if v.probe:
+                before = self.results.get("kgd", {})
+                t_break = [
+                    r["breakdown_time"] for r in before.values() if r.get("volume_change") == "yes"
+                ]
+                if t_break and t_break[-1]:
+                    tinject = min(tinject, v.probe_factor * t_break[-1])
+            self._kgd_run(
+                v.key,
+                "kgd",
+                p.kgd_density_scale,
+                p.kgd_dt,
+                tinject,
+                p.kgd_edge,
+                v.volume_change,
+                v.expansion,
+                v.probe,
+            )
 
     def kgd_mass_check(self) -> None:
         for ds, dt in ((1.0, 1.0e-7), (100.0, 1.0e-6)):
@@ -385,6 +541,13 @@ class Validation:
         self.stage("KGD", self.kgd)
         if self.plan.mass_check:
             self.stage("KGD mass scaling", self.kgd_mass_check)
+
+
+def lammps_error_text(message: str) -> str:
+    """The ``ERROR: ...`` part of a failed run's message (without the source location)."""
+    k = message.find("ERROR")
+    text = (message[k:] if k >= 0 else message).splitlines()[0]
+    return text.split(" (/")[0].split(" (src/")[0].strip()[:300]
 
 
 def machine() -> dict:
