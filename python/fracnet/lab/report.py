@@ -1067,7 +1067,8 @@ class Report:
             f"with Table 2's m = {_f(m, 1, 3)} a new crack makes Vd jump by a factor m in one "
             f"update and the term drops the pressure of those pores by Kf (m - 1) = "
             f"{_f(None if jump is None else -jump, MPa, 4)} MPa of suction. The same run with "
-            f"m = {_f(m, 1, 3)} (`{key}`, injection cut at {_f(pr.get('tinject'), 1, 3)} s) "
+            f"m = {_f(m, 1, 3)} (`{key}`, specimen `{pr.get('specimen')}`, injection cut at "
+            f"{_f(pr.get('tinject'), 1, 3)} s) "
         )
         if pr.get("error"):
             text += (

@@ -102,6 +102,7 @@ class Plan:
     dt_check: bool
     mass_check: bool
     kgd_vc_tinject: float = 0.1  # injection time of the volume_change runs (every step: costly)
+    kgd_probe_specimen: str = "kgd"  # where the unstable (probe) KGD run is tried
 
 
 FULL = Plan(
@@ -118,7 +119,8 @@ FULL = Plan(
     dt=1.0e-7,
     perm_steps=16000,
     kgd_tinject=0.3,
-    kgd_vc_tinject=0.2,
+    kgd_vc_tinject=0.1,
+    kgd_probe_specimen="kgd_small",
     kgd_edge=0.02,
     kgd_density_scale=100.0,
     kgd_dt=1.0e-6,
@@ -421,6 +423,7 @@ class Validation:
             "expansion": expansion if expansion is not None else mat.hydraulic.expansion,
             "bulk_modulus": mat.hydraulic.bulk_modulus,
             "tinject": tinject,
+            "specimen": spec_key,
         }
         t0 = time.perf_counter()
         try:
@@ -515,7 +518,7 @@ class Validation:
                     tinject = min(tinject, v.probe_factor * t_break[-1])
             self._kgd_run(
                 v.key,
-                "kgd",
+                p.kgd_probe_specimen if v.probe else "kgd",
                 p.kgd_density_scale,
                 p.kgd_dt,
                 tinject,
