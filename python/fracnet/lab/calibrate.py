@@ -21,14 +21,14 @@ the paper does (E and nu under plane strain from the start of the test to half t
 UCS and tensile strength at the peak).  The four knobs x = (log modulus_scale,
 log stiffness_ratio, log sj_tensile_scale, log strength_scale) are solved for the four
 targets y = (log E, nu, log UCS, log T) by Broyden's method (a secant Newton method),
-started from Table 2 with the Jacobian :data:`JACOBIAN0` measured in the preliminary study
-of docs/lab.md and updated after every evaluation; steps are limited to a factor e per
-knob.  It stops when E, UCS and T are within ``tolerance`` (relative) and nu within
+started from Table 2 with the Jacobian :data:`JACOBIAN0` (an estimate from preliminary runs,
+not kept; only a starting guess) and updated after every evaluation; steps are limited to a
+factor e per knob.  It stops when E, UCS and T are within ``tolerance`` (relative) and nu within
 ``nu_tolerance`` (absolute) of the targets (Table 1 means), or after ``max_iterations``.
 
-The coupling matters: grain-boundary cracks start at 15-20 % of the UCS, so E and nu at
-half the peak include damage (nu rises from about 0.12 intact to 0.23 at Table 2's
-stiffness ratio), and an elastic-only calibration of nu overshoots (docs/lab.md).
+The coupling matters: grain-boundary cracks start well before the peak, so E and nu at
+half the peak include damage and differ from the intact elastic values (docs/validation.md,
+open point a, measures both); an elastic-only calibration of nu would miss.
 
 Every evaluation is recorded (knobs, macro-properties, wall time); the record goes into
 ``calibration.json`` beside the calibrated material file, whose comments list every
