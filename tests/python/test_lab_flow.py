@@ -311,7 +311,7 @@ def test_report_sets_the_two_kgd_variants_side_by_side(tmp_path):
 
 
 def test_report_quasi_static_verdicts_follow_the_scatter(tmp_path):
-    from fracnet.lab.report import write_report
+    from fracnet.lab.report import quasi_static_verdict, write_report
 
     def lab(strength):
         return {"strength": strength}
@@ -324,26 +324,46 @@ def test_report_quasi_static_verdicts_follow_the_scatter(tmp_path):
             "brazilian_platen": 0.02,
         },
         "lab": {
-            # rate dependent: 5 % change, 0.1 % scatter
+            # rate dependent: -5 % on both rank counts, 0.1 % scatter
             "calibrated_ucs": lab(200e6),
             "calibrated_ucs_half_rate": lab(190e6),
             "calibrated_ucs_np1": lab(200.2e6),
-            # within the criterion
+            "calibrated_ucs_half_rate_np1": lab(190.19e6),
+            # within the criterion on both
             "calibrated_tension": lab(9e6),
             "calibrated_tension_half_rate": lab(9.05e6),
             "calibrated_tension_np1": lab(9e6),
-            # change of the size of the scatter
+            "calibrated_tension_half_rate_np1": lab(8.99e6),
+            # +5 % on one rank count, -1 % on the other, scatter -4 %
             "calibrated_brazilian": lab(10e6),
             "calibrated_brazilian_half_rate": lab(10.5e6),
             "calibrated_brazilian_np1": lab(9.6e6),
+            "calibrated_brazilian_half_rate_np1": lab(9.504e6),
         },
         "runs": {},
         "stages": {},
     }
     text = write_report(results, tmp_path / "v.md", tmp_path / "img", tmp_path / "out").read_text()
-    assert "| ucs | 0.05 m/s | 200 | 190 | -5 % | **no** | 200.2 | 0.1 % |" in text
-    assert "ucs: the half-speed change (-5.0%) exceeds both the 2% criterion" in text
-    assert "tension: the half-speed peak is within 2%." in text
-    assert (
-        "brazilian: the half-speed change (+5.0%) is of the size of the round-off scatter" in text
-    )
+    assert "| ucs | 0.05 m/s | 200 | 190 | -5 % | **no** | 200.2 / 190.2 | -5 % | 0.1 % |" in text
+    assert "ucs: both estimates of the half-speed change (-5.0%, -5.0%) exceed" in text
+    assert "the test is rate dependent at this speed" in text
+    assert "tension: the half-speed change is within 2% (+0.6%, -0.1%)." in text
+    assert "brazilian: the half-speed changes (+5.0%, -1.0%) are not consistently beyond" in text
+    # the branches directly
+    assert "within 2%" in quasi_static_verdict("t", 0.01, -0.015, 0.3)
+    assert "rate dependent" in quasi_static_verdict("t", 0.05, 0.04, 0.01)
+    # same sign but not beyond the scatter: undecided
+    assert "cannot show" in quasi_static_verdict("t", 0.05, 0.04, 0.06)
+    # one estimate only (no 1-rank pair): never called rate dependent
+    assert "cannot show" in quasi_static_verdict("t", 0.05, None, None)
+
+
+def test_apparent_toughness_inverts_the_lefm_breakdown():
+    from fracnet.lab.report import apparent_toughness, lefm_breakdown
+
+    k = {"flaw_length": 0.02, "confinement": 1e6, "K_IC": 1.72e6}
+    k["breakdown_pressure"] = lefm_breakdown(k)
+    assert apparent_toughness(k) == pytest.approx(1.72e6, rel=1e-12)
+    k["breakdown_pressure"] = 13.2e6
+    assert apparent_toughness(k) == pytest.approx(12.2e6 * math.sqrt(math.pi * 0.01), rel=1e-12)
+    assert apparent_toughness({}) is None

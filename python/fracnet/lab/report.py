@@ -51,12 +51,58 @@ def _band(value, key: str) -> str:
     return "yes" if abs(value - mean) <= half else "**no**"
 
 
+def quasi_static_verdict(
+    test: str, change: float, change1: float | None, scatter: float | None
+) -> str:
+    """One sentence on the half-speed check of ``test``: relative peak changes at half
+    speed on the reference ranks (``change``) and on one rank (``change1``), and the
+    round-off scatter (one rank against the reference ranks at the reference speed)."""
+    tol = QUASI_STATIC_TOLERANCE
+    both = [c for c in (change, change1) if c is not None]
+    if all(abs(c) < tol for c in both):
+        values = ", ".join(f"{c:+.1%}" for c in both)
+        return f"{test}: the half-speed change is within {tol:.0%} ({values})."
+    same_sign = len(both) == 2 and change * change1 > 0
+    above = scatter is not None and all(abs(c) > max(abs(scatter), tol) for c in both)
+    if same_sign and above:
+        return (
+            f"{test}: both estimates of the half-speed change ({change:+.1%}, {change1:+.1%}) "
+            f"exceed the {tol:.0%} criterion and the round-off scatter ({scatter:+.1%}): the "
+            "test is rate dependent at this speed, the criterion is not met."
+        )
+    return (
+        f"{test}: the half-speed changes ({', '.join(f'{c:+.1%}' for c in both)}) are not "
+        f"consistently beyond the round-off scatter"
+        + (f" ({scatter:+.1%})" if scatter is not None else "")
+        + f": these runs cannot show whether a {tol:.0%} rate effect exists; the criterion is "
+        "not met as stated."
+    )
+
+
 def lefm_breakdown(k: dict) -> float | None:
     """Pressure that makes a straight crack of the flaw's length grow under the confinement:
     sigma_conf + K_IC / (pi a)^(1/2), a = flaw half-length (Griffith, uniform pressure)."""
     try:
         a = 0.5 * float(k["flaw_length"])
         return float(k["confinement"]) + float(k["K_IC"]) / math.sqrt(math.pi * a)
+    except (KeyError, TypeError, ValueError):
+        return None
+
+
+def stop_fractions(settings: dict) -> str:
+    """'0.8 of the peak in every test' or the per-test fractions of the post-peak stop."""
+    posts = {t: _g(settings, t, "post") for t in ("ucs", "tension", "brazilian")}
+    if len(set(posts.values())) == 1:
+        return f"{next(iter(posts.values()))} of the peak in every test"
+    return ", ".join(f"{v} of the peak ({t})" for t, v in posts.items())
+
+
+def apparent_toughness(k: dict) -> float | None:
+    """K = (p_break - sigma_conf) (pi a)^(1/2): the toughness the breakdown pressure implies
+    for a straight crack of the flaw's length (the inverse of :func:`lefm_breakdown`)."""
+    try:
+        a = 0.5 * float(k["flaw_length"])
+        return (float(k["breakdown_pressure"]) - float(k["confinement"])) * math.sqrt(math.pi * a)
     except (KeyError, TypeError, ValueError):
         return None
 
@@ -502,8 +548,8 @@ class Report:
             "",
             "Counts of broken bonds at the peak and at the end of each run (the end is "
             "post-peak: the runs stop when the stress has fallen to "
-            f"{_g(self.r, 'settings', 'ucs', 'post')} of the peak, "
-            f"{_g(self.r, 'settings', 'brazilian', 'post')} for the Brazilian test). "
+            + stop_fractions(self.r.get("settings") or {})
+            + "). "
             "intra = parallel bond inside a grain, boundary = smooth joint "
             "between grains. 'intra shear under tension': parallel bonds that failed in the "
             "shear mode while their normal stress was tensile (open point b).",
@@ -556,19 +602,25 @@ class Report:
 
     def quasi_static(self) -> None:
         plan = self.r.get("plan", {})
+        ranks = _g(self.r, "runs", "calibrated_ucs", "nprocs") or "n/a"
         self.add(
             "## 4. Quasi-static loading",
             "",
             "Each calibrated test again at half the platen (grip) speed; the criterion is a "
-            f"change of the peak below {QUASI_STATIC_TOLERANCE:.0%}. To read that change, the "
-            "same test at the reference speed is also run on one MPI rank instead of "
-            f"{_g(self.r, 'runs', 'calibrated_ucs', 'nprocs') or 'n/a'}: it differs from the "
-            "reference by round-off only (the order of force sums), which the post-peak "
-            "cascade of bond breaks amplifies into a different peak: the run-to-run scatter.",
+            f"change of the peak below {QUASI_STATIC_TOLERANCE:.0%}. Bonded-disk failure is a "
+            "cascade, so a peak also moves when nothing but round-off changes: the pair of runs "
+            f"(reference and half speed, {ranks} MPI ranks) is repeated on one rank, which "
+            "differs from it by the order of the force sums only. The change between the "
+            "reference runs on 1 and on the reference number of ranks is the scatter; the "
+            "one-rank pair gives a second estimate of the rate effect.",
             "",
         )
         rows = []
         verdicts = []
+
+        def pct(x):
+            return _f(None if x is None else x * 100, 1, 2, "%")
+
         for test, rate in (
             ("ucs", plan.get("ucs_platen")),
             ("tension", plan.get("tension_platen")),
@@ -577,7 +629,9 @@ class Report:
             pa = _g(self.lab(f"calibrated_{test}"), "strength")
             ph = _g(self.lab(f"calibrated_{test}_half_rate"), "strength")
             p1 = _g(self.lab(f"calibrated_{test}_np1"), "strength")
+            ph1 = _g(self.lab(f"calibrated_{test}_half_rate_np1"), "strength")
             change = (ph / pa - 1) if pa and ph else None
+            change1 = (ph1 / p1 - 1) if p1 and ph1 else None
             scatter = (p1 / pa - 1) if pa and p1 else None
             ok = None if change is None else abs(change) < QUASI_STATIC_TOLERANCE
             rows.append(
@@ -586,29 +640,14 @@ class Report:
                     f"{rate} m/s",
                     _f(pa, MPa, 4),
                     _f(ph, MPa, 4),
-                    _f(None if change is None else change * 100, 1, 2, "%"),
+                    pct(change),
                     "n/a" if ok is None else ("yes" if ok else "**no**"),
-                    _f(p1, MPa, 4),
-                    _f(None if scatter is None else scatter * 100, 1, 2, "%"),
+                    f"{_f(p1, MPa, 4)} / {_f(ph1, MPa, 4)}",
+                    pct(change1),
+                    pct(scatter),
                 ]
             )
-            verdicts.append((test, change, scatter, ok))
-        a, b = self.lab("calibrated_ucs"), self.lab("calibrated_ucs_half_dt")
-        if b:
-            pa, pb = _g(a, "strength"), _g(b, "strength")
-            change = (pb / pa - 1) if pa and pb else None
-            rows.append(
-                [
-                    "ucs, half the time step",
-                    f"dt {plan.get('dt')} -> {0.5 * plan.get('dt', 0)} s",
-                    _f(pa, MPa, 4),
-                    _f(pb, MPa, 4),
-                    _f(change * 100 if change is not None else None, 1, 2, "%"),
-                    "(time-step check)",
-                    "",
-                    "",
-                ]
-            )
+            verdicts.append((test, change, change1, scatter))
         self.table(
             [
                 "test",
@@ -617,30 +656,30 @@ class Report:
                 "peak at half speed (MPa)",
                 "change",
                 f"< {QUASI_STATIC_TOLERANCE:.0%}",
-                "peak on 1 rank (MPa)",
-                "1 rank vs reference",
+                "1 rank: peak / at half speed (MPa)",
+                "1 rank: change",
+                "scatter (1 rank vs reference)",
             ],
             rows,
         )
-        text = []
-        for test, change, scatter, ok in verdicts:
-            if change is None:
-                continue
-            if ok:
-                text.append(f"{test}: the half-speed peak is within {QUASI_STATIC_TOLERANCE:.0%}.")
-            elif scatter is not None and abs(scatter) >= 0.5 * abs(change):
+        text = [quasi_static_verdict(*v) for v in verdicts if v[1] is not None]
+        a, b = self.lab("calibrated_ucs"), self.lab("calibrated_ucs_half_dt")
+        if b:
+            pa, pb = _g(a, "strength"), _g(b, "strength")
+            scatter = verdicts[0][3] if verdicts else None
+            if pa and pb:
+                change = pb / pa - 1
                 text.append(
-                    f"{test}: the half-speed change ({change:+.1%}) is of the size of the "
-                    f"round-off scatter ({scatter:+.1%}), so this run cannot show a "
-                    f"{QUASI_STATIC_TOLERANCE:.0%} rate effect either way; the criterion is "
-                    "not met as stated."
-                )
-            else:
-                text.append(
-                    f"{test}: the half-speed change ({change:+.1%}) exceeds both the "
-                    f"{QUASI_STATIC_TOLERANCE:.0%} criterion and the round-off scatter"
-                    + (f" ({scatter:+.1%})" if scatter is not None else "")
-                    + ": the test is rate dependent at this speed."
+                    f"Time step: the UCS at dt = {0.5 * plan.get('dt', 0):g} s instead of "
+                    f"{plan.get('dt')} s peaks at {pb / MPa:.4g} MPa ({change:+.1%})"
+                    + (
+                        f", {'more' if abs(change) > abs(scatter) else 'less'} than the "
+                        f"round-off scatter ({scatter:+.1%})"
+                        if scatter is not None
+                        else ""
+                    )
+                    + "; one run each cannot tell a time-step effect from a scatter wider "
+                    "than one pair of runs shows."
                 )
         disk = _g(self.r, "specimens", "disk") or {}
         braz = _g(self.r, "specimens", "brazilian") or {}
@@ -985,6 +1024,13 @@ class Report:
                 "LEFM estimate sigma_conf + K_IC / (pi a)^(1/2), a = flaw half-length",
                 lambda v: _f(lefm_breakdown(v), MPa, 3, "MPa"),
             ),
+            (
+                "apparent toughness (p_break - sigma_conf) (pi a)^(1/2)",
+                lambda v: (
+                    _f(apparent_toughness(v), MPa, 3, "MPa m^0.5")
+                    + f" (K_IC of the closed forms: {_f(v.get('K_IC'), MPa, 3)})"
+                ),
+            ),
             ("max pore pressure overall", lambda v: _f(v["peak_pressure"], MPa, 3, "MPa")),
             ("end of the run", edge),
             ("cracks", lambda v: str(v["cracks"])),
@@ -1230,7 +1276,9 @@ class Report:
         steps = v.get("steps")
         test = v["test"]
         sp = self.r.get("specimens", {})
-        if test == "brazilian":
+        if v.get("specimen"):
+            spec = v["specimen"]
+        elif test == "brazilian":
             spec = "disk"
         elif key.startswith("kgd_small"):
             spec = "kgd_small"

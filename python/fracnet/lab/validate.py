@@ -11,8 +11,9 @@ Stages (each timed; a failing stage is reported and makes the exit status non-ze
 1. specimens: the lab presets of ``inputs/lab/`` (``inputs/lab/quick/`` with ``--quick``);
 2. laboratory tests (UCS, direct tension, Brazilian) with Table 2 as published and with the
    calibrated material ``inputs/materials/lac_du_bonnet_calibrated.toml``;
-3. quasi-static check: the calibrated tests at half the loading rate, the same tests on one
-   MPI rank (round-off-level scatter) and, full mode only, the UCS at half the time step;
+3. quasi-static check: the calibrated tests at half the loading rate, the same pair of runs on
+   one MPI rank (round-off-level scatter, second estimate) and, full mode only, the UCS at
+   half the time step;
 4. elastic runs (bonds unbreakable) for both readings of the smooth-joint stiffness factors;
 5. permeability: Eq. 25 and Darcy through ``fix pore/network``;
 6. KGD: injection into the flaw of the KGD specimen, twice: Eq. 12 as published
@@ -119,7 +120,7 @@ FULL = Plan(
     dt=1.0e-7,
     perm_steps=16000,
     kgd_tinject=0.3,
-    kgd_vc_tinject=0.1,
+    kgd_vc_tinject=0.3,
     kgd_probe_specimen="kgd_small",
     kgd_edge=0.02,
     kgd_density_scale=100.0,
@@ -331,16 +332,17 @@ class Validation:
                 self._settings(test, platen=0.5 * v),
             )
             if self.nprocs != 1:
-                # the same run on one rank differs from the reference by round-off only: the
-                # scatter against which a 2 % rate effect has to be read
-                self._lab(
-                    f"calibrated_{test}_np1",
-                    test,
-                    self.calibrated,
-                    self.specimens[spec],
-                    self._settings(test),
-                    nprocs=1,
-                )
+                # the same pair on one rank: it differs from the pair above by round-off only,
+                # so it gives the scatter and a second estimate of the rate effect
+                for tag, speed in (("", v), ("_half_rate", 0.5 * v)):
+                    self._lab(
+                        f"calibrated_{test}{tag}_np1",
+                        test,
+                        self.calibrated,
+                        self.specimens[spec],
+                        self._settings(test, platen=speed),
+                        nprocs=1,
+                    )
         if p.dt_check:
             self._lab(
                 "calibrated_ucs_half_dt",
