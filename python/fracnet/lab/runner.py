@@ -19,6 +19,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from fracnet import bonds
+from fracnet.cases.setup import fluid_options  # the one writer of the fix's hydraulic keywords
 from fracnet.lab import template
 from fracnet.materials import Material
 
@@ -125,16 +126,6 @@ def radius_range(data_file: str | Path) -> tuple[float, float]:
     if not len(r):
         raise ValueError(f"specimen: {str(data_file)!r} has no atoms")
     return float(r.min()), float(r.max())
-
-
-def fluid_options(material: Material) -> str:
-    """``fix pore/network`` keywords of the material's hydraulic parameters (Table 2)."""
-    h = material.hydraulic
-    return (
-        f"viscosity {h.viscosity:.10g} bulk {h.bulk_modulus:.10g}"
-        f" aperture {h.a0:.10g} {h.half_closing_force:.10g}"
-        f" crack {h.ac0:.10g} {h.aperture_multiplier:.10g} expansion {h.expansion:.10g}"
-    )
 
 
 def coefficient_lines(
