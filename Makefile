@@ -3,6 +3,7 @@
 #   make install   venv + pinned packages + the LAMMPS plugin + the fracnet package
 #   make demo      small two-flaw injection case (case A scaled), figures in demo_out/
 #   make test      C++ kernel tests and the Python/LAMMPS test suite
+#   make validate  virtual laboratory + KGD, report in docs/validation.md (QUICK=1: minutes)
 #   make cases     the paper's cases A, B, C on $(NP) ranks + summary (out/cases/summary.md);
 #                  QUICK=1: injection cut to 0.01 s (out/cases-quick/); ALL=1: + specimens 1, 2
 #   make bench     performance tables and bench/results.json (about 10 min; FULL=1: case A
@@ -70,8 +71,10 @@ demo: install
 bench: install
 	$(PY) -m fracnet.bench $(if $(FULL),--full) $(BENCH_ARGS)
 
+# The virtual laboratory, calibration check, permeability and KGD; writes docs/validation.md
+# and docs/img/validation/ (docs/lab.md).  QUICK=1: small specimens and fast rates (minutes).
 validate: install
-	@echo "make validate: not built yet (issue 5)"; exit 2
+	$(PY) -m fracnet.lab.validate $(if $(filter 1 yes true,$(QUICK)),--quick) --np $(NP) --out validate_out
 
 CASES_FLAGS := $(if $(filter 1 yes true,$(QUICK)),--quick) $(if $(filter 1 yes true,$(ALL)),--all-specimens)
 
@@ -79,4 +82,4 @@ cases: install
 	$(PY) -m fracnet.cli case run A B C --np $(NP) $(CASES_FLAGS)
 
 clean:
-	rm -rf $(BUILD) python/fracnet/_plugin demo_out .pytest_cache
+	rm -rf $(BUILD) python/fracnet/_plugin demo_out validate_out .pytest_cache

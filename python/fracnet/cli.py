@@ -19,6 +19,8 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
         "set up / run the lattice injection example (inputs/examples/injection_lattice.in)",
     ),
     "analyse": ("fracnet.analysis.cli", "figures and a JSON summary of a run directory"),
+    "lab": ("fracnet.lab.cli", "virtual laboratory tests: UCS, direct tension, Brazilian"),
+    "calibrate": ("fracnet.lab.calibrate", "calibrate micro-parameters against Table 1"),
     "case": ("fracnet.cases.cli", "set up, run and summarise the two-flaw cases A, B, C"),
     "bench": ("fracnet.bench.cli", "performance figures (make bench): tables and results.json"),
 }

@@ -1,0 +1,284 @@
+"""Run the laboratory deck templates on a generated specimen with any material.
+
+A run directory holds everything needed to repeat the run by hand:
+
+* ``lab_coefficients.in``: ``bond_style gbm/2d`` + ``pair_style granular`` coefficients of
+  the material (:func:`coefficient_lines`, all from :mod:`fracnet.bonds`);
+* ``command.txt``: the exact ``lmp`` command line;
+* the outputs of the deck: ``curve.txt`` (stress-strain and crack counts), ``cracks.dump``
+  (break records), ``log.lammps``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import shlex
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from fracnet import bonds
+from fracnet.cases.setup import fluid_options  # the one writer of the fix's hydraulic keywords
+from fracnet.lab import template
+from fracnet.materials import Material
+
+#: File names inside a run directory.
+COEFFICIENTS = "lab_coefficients.in"
+CURVE = "curve.txt"
+CRACKS = "cracks.dump"
+COMMAND = "command.txt"
+SETTINGS = "lab.json"
+#: The mechanical tests (stress-strain decks).
+MECHANICAL_TESTS = ("ucs", "tension", "brazilian")
+
+
+@dataclass(frozen=True)
+class LabSettings:
+    """Loading and output settings of a laboratory run (the deck's index variables).
+
+    Attributes
+    ----------
+    platen : float
+        Speed of each platen or grip (m/s; inward for compression, outward for tension).
+    dt : float
+        Time step (s).
+    every : int
+        Steps between rows of ``curve.txt``.
+    chunk : int
+        Steps between the deck's stop checks.
+    post : float
+        The run stops once the stress has fallen to ``post`` x peak ...
+    min_peak : float
+        ... of a peak of at least this stress (Pa).
+    max_strain : float
+        Hard stop on the platen strain.
+    min_cracks : int
+        The post-peak stop needs more than this many broken bonds (the Brazilian load
+        can drop by contact rearrangements under the platens before anything breaks).
+    breaking : bool
+        ``False``: bonds never break (elastic runs of the calibration).
+    sj_reference : {"pb", "linear"}
+        What the smooth-joint stiffness factors multiply (docs/bonds.md).
+    extra : dict
+        Further ``-var`` overrides of the template (e.g. ``kwall``, ``gauge``, ``grip``).
+    """
+
+    platen: float = 0.05
+    dt: float = 1.0e-7
+    every: int = 250
+    chunk: int = 2500
+    post: float = 0.8
+    min_peak: float = 1.0e6
+    max_strain: float = 0.02
+    min_cracks: int = 0
+    breaking: bool = True
+    sj_reference: str = "pb"
+    extra: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for name in ("platen", "dt", "max_strain"):
+            value = getattr(self, name)
+            if not value > 0:
+                raise ValueError(f"{name}: must be > 0, got {value}")
+        for name in ("every", "chunk"):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and value >= 1):
+                raise ValueError(f"{name}: must be an integer >= 1, got {value!r}")
+        if not 0 < self.post < 1:
+            raise ValueError(f"post: must be in (0, 1), got {self.post}")
+        if self.sj_reference not in ("pb", "linear"):
+            raise ValueError(f"sj_reference: must be 'pb' or 'linear', got {self.sj_reference!r}")
+
+    def variables(self) -> dict[str, object]:
+        """The ``-var`` values of the deck."""
+        out: dict[str, object] = {
+            "platen": repr(float(self.platen)),
+            "dt": repr(float(self.dt)),
+            "every": self.every,
+            "chunk": self.chunk,
+            "post": repr(float(self.post)),
+            "minpeak": repr(float(self.min_peak)),
+            "maxstrain": repr(float(self.max_strain)),
+            "mincracks": int(self.min_cracks),
+        }
+        out.update({k: v for k, v in self.extra.items()})
+        return out
+
+
+def specimen_files(specimen_dir: str | Path) -> tuple[Path, Path]:
+    """``specimen.data`` and ``joints.txt`` of a generated specimen; ValueError if missing."""
+    d = Path(specimen_dir)
+    data, joints = d / "specimen.data", d / "joints.txt"
+    for p in (data, joints):
+        if not p.is_file():
+            raise ValueError(
+                f"specimen: {str(p)!r} does not exist (generate it with `fracnet specimen`)"
+            )
+    return data, joints
+
+
+def radius_range(data_file: str | Path) -> tuple[float, float]:
+    """Smallest and largest particle radius of a specimen data file."""
+    from fracnet.specimen.datafile import read_data
+
+    r = read_data(data_file).radius
+    if not len(r):
+        raise ValueError(f"specimen: {str(data_file)!r} has no atoms")
+    return float(r.min()), float(r.max())
+
+
+def coefficient_lines(
+    material: Material,
+    joints_file: str | Path,
+    rmin: float,
+    rmax: float,
+    breaking: bool = True,
+    sj_reference: str = "pb",
+) -> list[str]:
+    """Include file for the lab decks: gbm/2d bonds, granular contacts, disc masses, and
+    the index variable ``fracnet_fluid`` with the ``fix pore/network`` keywords."""
+    return [
+        f"# fracnet lab coefficients: {material.name}",
+        f"# smooth-joint stiffness reference: {sj_reference}; breaking: {breaking}",
+        "comm_modify vel yes",
+        "special_bonds lj 0 1 1 coul 0 1 1",
+        bonds.bond_style_command(str(joints_file), breaking=breaking),
+        *bonds.bond_coeff_commands(material, sj_stiffness_reference=sj_reference),
+        "pair_style granular",
+        *bonds.pair_coeff_commands(material, rmin, rmax),
+        *bonds.density_commands(material),
+        f'variable fracnet_fluid index "{fluid_options(material)}"',
+    ]
+
+
+@dataclass
+class LabRun:
+    """A finished laboratory run: where its files are and what it cost."""
+
+    test: str
+    directory: Path
+    command: list[str]
+    wall_time: float
+    nprocs: int
+
+    @property
+    def curve(self) -> Path:
+        return self.directory / CURVE
+
+    @property
+    def cracks(self) -> Path:
+        return self.directory / CRACKS
+
+
+def run_deck(
+    test: str,
+    specimen_dir: str | Path,
+    out_dir: str | Path,
+    material: Material,
+    variables: dict[str, object],
+    nprocs: int = 1,
+    breaking: bool = True,
+    sj_reference: str = "pb",
+    density_scale: float = 1.0,
+    record: dict | None = None,
+    timeout: float | None = None,
+) -> LabRun:
+    """Write the coefficients of ``material`` into ``out_dir`` and run the ``test`` deck there.
+
+    ``variables`` are the deck's ``-var`` values besides ``data``, ``coeffs`` (and
+    ``network`` when the specimen has a ``network.txt``). ``density_scale`` multiplies
+    every particle density (mass scaling of quasi-static runs, docs/lab.md). The command
+    goes to ``command.txt``, ``record`` (plus the basics) to ``lab.json``.
+    """
+    from fracnet.run import lammps_command, run_lammps
+
+    if not density_scale > 0:
+        raise ValueError(f"density_scale: must be > 0, got {density_scale}")
+    deck = template(test)
+    data, joints = specimen_files(specimen_dir)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    rmin, rmax = radius_range(data)
+    used = material
+    if density_scale != 1.0:
+        used = dataclasses.replace(
+            material,
+            minerals=tuple(
+                dataclasses.replace(m, density=m.density * density_scale) for m in material.minerals
+            ),
+        )
+    lines = coefficient_lines(used, joints.resolve(), rmin, rmax, breaking, sj_reference)
+    if density_scale != 1.0:
+        lines.insert(1, f"# densities x {density_scale:g} (mass scaling)")
+    (out / COEFFICIENTS).write_text("\n".join(lines) + "\n")
+    all_vars: dict[str, object] = {"data": str(data.resolve()), "coeffs": COEFFICIENTS}
+    network = Path(specimen_dir) / "network.txt"
+    if network.is_file():
+        all_vars["network"] = str(network.resolve())
+    all_vars.update(variables)
+    cmd = lammps_command(nprocs) + ["-in", str(deck), "-nocite", "-log", "log.lammps"]
+    for k, v in all_vars.items():
+        cmd += ["-var", k, str(v)]
+    (out / COMMAND).write_text(f"cd {shlex.quote(str(out.resolve()))}\n{shlex.join(cmd)}\n")
+    info = {
+        "test": test,
+        "specimen": str(Path(specimen_dir).resolve()),
+        "material": material.name,
+        "nprocs": nprocs,
+        "density_scale": density_scale,
+        "variables": {k: str(v) for k, v in all_vars.items()},
+    }
+    info.update(record or {})
+    (out / SETTINGS).write_text(json.dumps(info, indent=1) + "\n")
+    t0 = time.perf_counter()
+    run_lammps(deck, nprocs=nprocs, cwd=out, variables=all_vars, timeout=timeout)
+    return LabRun(test, out, cmd, time.perf_counter() - t0, nprocs)
+
+
+def run_lab_test(
+    test: str,
+    specimen_dir: str | Path,
+    out_dir: str | Path,
+    material: Material,
+    settings: LabSettings | None = None,
+    nprocs: int = 1,
+    timeout: float | None = None,
+) -> LabRun:
+    """Write the coefficients of ``material`` and run a mechanical ``test`` deck.
+
+    Parameters
+    ----------
+    test : {"ucs", "tension", "brazilian"}
+    specimen_dir : path
+        Directory with ``specimen.data`` and ``joints.txt`` (generator output, or
+        :func:`fracnet.lab.disk.cut_disk` for the Brazilian test).
+    out_dir : path
+        Run directory (created); the deck runs there.
+    material : Material
+    settings : LabSettings
+    nprocs : int
+        MPI ranks.
+    """
+    if test not in MECHANICAL_TESTS:
+        raise ValueError(f"test: {test!r} is not one of {', '.join(MECHANICAL_TESTS)}")
+    settings = settings or LabSettings()
+    out = Path(out_dir)
+    for stale in (CURVE, CRACKS):
+        (out / stale).unlink(missing_ok=True)
+    variables = {**settings.variables(), "curve": CURVE, "cracks": CRACKS}
+    run = run_deck(
+        test,
+        specimen_dir,
+        out,
+        material,
+        variables,
+        nprocs=nprocs,
+        breaking=settings.breaking,
+        sj_reference=settings.sj_reference,
+        record={"settings": asdict(settings)},
+        timeout=timeout,
+    )
+    if not (out / CURVE).is_file():
+        raise RuntimeError(f"lab {test}: LAMMPS finished without writing {out / CURVE}")
+    return run
