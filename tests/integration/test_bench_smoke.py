@@ -18,28 +18,17 @@ def finite_positive(x) -> bool:
     return isinstance(x, int | float) and math.isfinite(x) and x > 0
 
 
+def bench(*args: str, timeout: float = 600) -> subprocess.CompletedProcess:
+    """``fracnet bench ARGS`` in a subprocess (its exit code is the caller's to check)."""
+    cmd = [sys.executable, "-m", "fracnet.cli", "bench", *args]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, check=False)
+
+
 @pytest.mark.mpi
 def test_quick_bench_writes_every_section(tmp_path):
     out = tmp_path / "results.json"
     sections = "fluid_cost,bond_cost,parallel,schemes,generation"
-    proc = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "fracnet.bench",
-            "--quick",
-            "--only",
-            sections,
-            "--out",
-            str(out),
-            "--runs",
-            str(tmp_path / "runs"),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=600,
-        check=False,
-    )
+    proc = bench("--quick", "--only", sections, "--out", str(out), "--runs", str(tmp_path / "runs"))
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     for name in sections.split(","):
         assert f"== {name}" in proc.stdout
@@ -78,23 +67,7 @@ def test_quick_bench_writes_every_section(tmp_path):
     assert {"packing", "network", "write"} <= set(gen["stages_s"][0])
 
     # --full: case A with its consolidation and injection (tiny here), added to the file
-    proc = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "fracnet.bench",
-            "--quick",
-            "--full",
-            "--out",
-            str(out),
-            "--runs",
-            str(tmp_path / "runs"),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=600,
-        check=False,
-    )
+    proc = bench("--quick", "--full", "--out", str(out), "--runs", str(tmp_path / "runs"))
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     again = json.loads(out.read_text())["sections"]
     assert set(again) == set(s) | {"case_a"} and again["fluid_cost"] == s["fluid_cost"]
@@ -106,21 +79,6 @@ def test_quick_bench_writes_every_section(tmp_path):
 
 
 def test_unknown_section_is_an_error(tmp_path):
-    proc = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "fracnet.cli",
-            "bench",
-            "--only",
-            "fluid,cost",
-            "--out",
-            str(tmp_path / "r.json"),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
+    proc = bench("--only", "fluid,cost", "--out", str(tmp_path / "r.json"), timeout=120)
     assert proc.returncode == 2
     assert "--only: unknown section(s) fluid, cost" in proc.stderr
