@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from fracnet.specimen import coefficients
 from fracnet.specimen.build import Specimen, generate, write_specimen
 from fracnet.specimen.flaws import Flaw
 from fracnet.specimen.params import SpecimenParams
@@ -48,19 +49,5 @@ def deck_head(timestep: float, gbm: bool = True, ghost_cutoff: float | None = No
     ``gbm``: room for the open bond types of ``bond_style gbm/2d`` (types 6-10);
     ``ghost_cutoff``: a communication cutoff that covers a pore's ring (fix pore/network).
     """
-    lines = [
-        "units si",
-        "dimension 2",
-        "boundary f f p",
-        "atom_style bpm/sphere",
-        "newton on off",
-    ]
-    if ghost_cutoff is not None:
-        lines.append(f"comm_modify vel yes cutoff {ghost_cutoff:g}")
-    lines += [
-        "read_data specimen.data" + (" extra/bond/types 5" if gbm else ""),
-        "include coefficients.in",
-        "neighbor 2.0e-4 bin",
-        f"timestep {timestep:g}",
-    ]
-    return "\n".join(lines) + "\n"
+    extra = "extra/bond/types 5" if gbm else ""
+    return "\n".join(coefficients.deck_head(timestep, ghost_cutoff, extra)) + "\n"

@@ -14,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
+from fracnet.specimen.coefficients import deck_head
+
 #: paper Sect. 4.2: injection rate into each flaw (m^2/s per metre of thickness)
 CASE_RATE = 2.0e-5
 #: mechanical time step of the benchmark decks (s): stable for the gbm/2d coefficients of
@@ -172,17 +174,8 @@ def mechanics_deck(
     """
     coeffs, extra, nve = BOND_MODELS[model]
     cutoff = max(spec.ring_extent + 4.0e-4, 6.0e-3)  # a ring's atoms are ghosts of its anchor
-    lines = [
-        "units si",
-        "dimension 2",
-        "boundary f f p",
-        "atom_style bpm/sphere",
-        "newton on off",
-        f"comm_modify vel yes cutoff {cutoff:.6g}",
-        f"read_data specimen.data {extra}".rstrip(),
-        f"include {coeffs}",
-        "neighbor 2.0e-4 bin",
-        f"timestep {dt!r}",
+    lines = deck_head(dt, ghost_cutoff=cutoff, read_data_extra=extra, coefficients=coeffs)
+    lines += [
         "fix walls all servo/wall x servo 1e6 y servo 1e6 kn 1e11 gain 0.5 vmax 0.5",
         f"fix integrate all {nve}",
         "fix plane all enforce2d",
