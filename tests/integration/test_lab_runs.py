@@ -134,6 +134,12 @@ def test_permeability_deck_reaches_the_direct_steady_solve(column, tmp_path):
     assert p.ratio == pytest.approx(2 * p.length_factor * p.affine / p.darcy_fix, rel=1e-9)
 
 
+def kgd_variables(Q: float) -> dict:
+    """Variables of a tiny KGD run: consolidation, 2 ms of injection at rate ``Q``."""
+    return {"Q": Q, "dt": 1.0e-6, "consol": 500, "tinject": 0.002, "chunk": 500,
+            "every": 100, "ghost": 0.012}  # fmt: skip
+
+
 def test_kgd_deck_injects_q_t_into_the_flaw(flawed, tmp_path):
     from fracnet.lab.flow import HISTORY, injection_start
 
@@ -143,15 +149,7 @@ def test_kgd_deck_injects_q_t_into_the_flaw(flawed, tmp_path):
         flawed,
         tmp_path / "kgd",
         TABLE2,
-        {
-            "Q": Q,
-            "dt": 1.0e-6,
-            "consol": 500,
-            "tinject": 0.002,
-            "chunk": 500,
-            "every": 100,
-            "ghost": 0.012,
-        },
+        kgd_variables(Q),
         density_scale=100.0,
     )
     h = read_curve(run.directory / HISTORY)
@@ -178,13 +176,7 @@ def test_kgd_deck_with_the_pore_volume_term(flawed, tmp_path):
         tmp_path / "kgd_vc",
         TABLE2,
         {
-            "Q": Q,
-            "dt": 1.0e-6,
-            "consol": 500,
-            "tinject": 0.002,
-            "chunk": 500,
-            "every": 100,
-            "ghost": 0.012,
+            **kgd_variables(Q),
             "fevery": 1,
             "fluidx": "volume_change yes expansion 1",
         },
