@@ -7,8 +7,8 @@
 #   make validate  virtual laboratory + KGD, report in docs/validation.md (QUICK=1: minutes)
 #   make validate-hydraulics  hydraulic-fracture validation of the fluid model (Sneddon,
 #                  toughness, breakdown, KGD, viscous case, coupling): docs/hydraulics.md
-#   make cases     the paper's cases A, B, C on $(NP) ranks + summary (out/cases/summary.md);
-#                  QUICK=1: injection cut to 0.01 s (out/cases-quick/); ALL=1: + specimens 1, 2
+#   make cases     the cases A, B, C x specimens 0-2 x 3 seeds, $(NP) runs at a time + summary
+#                  (out/cases/summary.md; resumes); QUICK=1: specimen 0, 0.02 s (out/cases-quick/)
 #   make bench     performance tables and bench/results.json (about 10 min; FULL=1: case A
 #                  to the end instead, BENCH_ARGS="--only fluid_cost --reps 5" and so on)
 #   make fuzz      seeded fuzz suite over every input (docs/fuzz.md; SEED=n, report in
@@ -107,10 +107,10 @@ validate: install
 validate-hydraulics: install
 	$(PY) -m fracnet.hydrofrac $(if $(filter 1 yes true,$(QUICK)),--quick --out validate_out/hydraulics-quick --docs validate_out/hydraulics-quick/docs,--out validate_out/hydraulics) --np $(NP)
 
-CASES_FLAGS := $(if $(filter 1 yes true,$(QUICK)),--quick) $(if $(filter 1 yes true,$(ALL)),--all-specimens)
+CASES_FLAGS := $(if $(filter 1 yes true,$(QUICK)),--quick)
 
 cases: install
-	$(PY) -m fracnet.cli case run A B C --np $(NP) $(CASES_FLAGS)
+	$(PY) -m fracnet.cli case run A B C --np 1 --jobs $(NP) $(CASES_FLAGS) $(CASES_ARGS)
 
 clean:
 	rm -rf $(BUILD) python/fracnet/_plugin demo_out validate_out fuzz_out .pytest_cache

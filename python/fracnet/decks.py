@@ -8,6 +8,8 @@ the coefficient include files in :mod:`fracnet.specimen.coefficients`.
 
 from __future__ import annotations
 
+import math
+
 from fracnet.materials import Material
 
 
@@ -37,20 +39,40 @@ def deck_head(
     return lines
 
 
-def fluid_options(material: Material, model: str = "paper") -> str:
+#: Residual hydraulic aperture of an open contact (m) of the crack law
+#: a = max(a_res, lambda w) (``crack residual``): the value the hydraulic-fracture
+#: validation runs with (docs/hydraulics.md) and the case decks' default.
+RESIDUAL_APERTURE = 2.0e-6
+
+
+def fluid_options(
+    material: Material,
+    model: str = "paper",
+    residual: tuple[float, float] | None = None,
+) -> str:
     """``fix pore/network`` keywords of the material's hydraulic table (Table 2).
 
     ``model``: ``"paper"`` (Eq. 12 as published, with Table 2's pore-area factor m of
     Eq. 13) or ``"mass"`` (the mass-conserving default of the fix: fluid volume per pore,
     cavitation, implicit pressure; the pore area is geometric, m = 1, docs/physics-fluid.md).
+    ``residual``: ``(a_res, lambda)`` of the crack law a = max(a_res, lambda w) in place of
+    Table 2's a = a_c0 + lambda w (Eq. 10).
     """
     if model not in ("paper", "mass"):
         raise ValueError(f"model: must be 'paper' or 'mass', got {model!r}")
     h = material.hydraulic
+    if residual is None:
+        crack = f"crack {h.ac0:.10g} {h.aperture_multiplier:.10g}"
+    else:
+        a_res, lam = residual
+        if not (math.isfinite(a_res) and a_res > 0):
+            raise ValueError(f"residual: a_res must be a finite number > 0 m, got {a_res!r}")
+        if not (math.isfinite(lam) and lam >= 0):
+            raise ValueError(f"residual: lambda must be a finite number >= 0, got {lam!r}")
+        crack = f"crack residual {a_res:.10g} {lam:.10g}"
     options = (
         f"model {model} viscosity {h.viscosity:.10g} bulk {h.bulk_modulus:.10g} "
-        f"aperture {h.a0:.10g} {h.half_closing_force:.10g} "
-        f"crack {h.ac0:.10g} {h.aperture_multiplier:.10g}"
+        f"aperture {h.a0:.10g} {h.half_closing_force:.10g} {crack}"
     )
     if model == "paper":
         options += f" expansion {h.expansion:.10g}"

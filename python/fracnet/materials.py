@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import MISSING, dataclass, fields
+from dataclasses import MISSING, dataclass, fields, replace
 from pathlib import Path
 
 from fracnet.repo import INPUTS
@@ -177,3 +177,19 @@ def load_material(path: str | Path = DEFAULT_MATERIAL) -> Material:
         except tomllib.TOMLDecodeError as exc:
             raise ValueError(f"{path}: {exc}") from None
     return parse_material(data, str(path))
+
+
+def scaled_material(material: Material, factor: float) -> Material:
+    """``material`` with every mineral density multiplied by ``factor`` (mass scaling).
+
+    Elastic waves slow down by sqrt(factor), so the stable step grows by it; the fluid's
+    properties are unchanged (docs/hydraulics.md validates the factor the campaign uses).
+    """
+    if isinstance(factor, bool) or not (math.isfinite(factor) and factor > 0):
+        raise ValueError(f"density_scale: must be a finite number > 0, got {factor!r}")
+    if factor == 1.0:
+        return material
+    return replace(
+        material,
+        minerals=tuple(replace(m, density=m.density * factor) for m in material.minerals),
+    )

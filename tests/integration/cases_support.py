@@ -2,8 +2,10 @@
 
 The decks are run exactly as a user runs them, from the repository root
 (``lmp -in inputs/case_A.in -var ...``), at a test size: a 5 x 5 cm specimen with case A's
-flaws scaled by 0.4 (8 mm long, centres 2 cm apart), short servo stages, and an injection
-rate 100 times the paper's so that bonds break within a few hundred steps.
+flaws scaled by 0.4 (8 mm long, centres 2 cm apart), short servo stages, real densities
+(no mass scaling) at a fixed step of 5e-8 s (about the deck's fraction of the real stable
+step; the demo runs the derived one), and an injection rate 100 times the paper's so that
+bonds break within a few hundred steps.
 """
 
 from __future__ import annotations
@@ -23,6 +25,8 @@ SMALL = {
     "n_initial": 500,
     "n_confine": 1000,
     "thermo_dt": 2e-6,
+    "density_scale": 1,
+    "dt": 5e-8,
 }
 T_END = 4e-5  # 800 injection steps of 5e-8 s
 MPI_ENV = MPICH_ENV  # for the commands the tests start without run_lammps

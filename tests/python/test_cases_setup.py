@@ -15,6 +15,7 @@ from fracnet.materials import load_material
 
 def test_run_names_and_presets():
     assert run_name("A") == "case_A" and run_name("C", 2) == "case_C2"
+    assert run_name("B", 0, 1) == "case_B_s1" and run_name("A", 2, 3) == "case_A2_s3"
     for case, angles in (("A", (45, 45)), ("B", (45, 135)), ("C", (135, 135))):
         p = case_params(case, plots=False)
         assert p.bond_model == "gbm/2d" and p.seed == 0 and (p.width, p.height) == (0.2, 0.2)
@@ -76,6 +77,90 @@ def test_setup_writes_case_in_and_is_idempotent(tmp_path):
     assert setup_case("C", out, size=0.05, flaw_scale=0.4, plots=False) is False
     assert (out / "specimen.data").stat().st_mtime_ns == stamp
     assert setup_case("C", out, size=0.05, flaw_scale=0.5, plots=False) is True  # changed
+
+
+def _case_vars(text: str) -> dict[str, str]:
+    out = {}
+    for line in text.splitlines():
+        words = line.split(maxsplit=3)
+        if len(words) == 4 and words[0] == "variable":
+            out[words[1]] = words[3].split("#")[0].strip().strip('"')
+    return out
+
+
+def test_mass_scaling_multiplies_densities_and_the_stable_step(tmp_path):
+    """Densities x s in the data file and the coefficients; dt_s x sqrt(s) in case.in."""
+    from fracnet.specimen.datafile import read_data
+
+    runs = {}
+    for s in (1.0, 400.0):
+        out = tmp_path / f"s{s:g}"
+        setup_case("A", out, size=0.05, flaw_scale=0.4, plots=False, density_scale=s)
+        runs[s] = (_case_vars((out / "case.in").read_text()), read_data(out / "specimen.data"))
+    (v1, d1), (v400, d400) = runs[1.0], runs[400.0]
+    np.testing.assert_allclose(d400.density, 400.0 * d1.density, rtol=1e-12)
+    np.testing.assert_allclose(d400.x, d1.x)  # the same specimen
+    assert float(v400["dt_stable"]) == pytest.approx(20.0 * float(v1["dt_stable"]), rel=1e-8)
+    assert float(v400["density_scale_used"]) == 400.0
+    # the default physics: model mass with the residual crack law, implicit (no scheme)
+    words = v400["fluid_options"].split()
+    assert words[:2] == ["model", "mass"]
+    i = words.index("crack")
+    assert words[i + 1 : i + 4] == ["residual", "2e-06", "1"]
+    assert "expansion" not in words and v400["fluid_scheme"] == ""
+
+
+def test_paper_fluid_model_keeps_the_published_scheme(tmp_path):
+    out = tmp_path / "paper"
+    setup_case("A", out, size=0.05, flaw_scale=0.4, plots=False, fluid="paper")
+    v = _case_vars((out / "case.in").read_text())
+    words = v["fluid_options"].split()
+    assert words[:2] == ["model", "paper"] and words[words.index("crack") + 1] == "0.000125"
+    assert v["fluid_scheme"] == "dt ${fluid_dt} scheme limited 0.5"
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"fluid": "darcy"}, "fluid: must be one of mass, paper, got 'darcy'"),
+        ({"density_scale": 0.0}, "density_scale: must be a finite number > 0, got 0.0"),
+        ({"density_scale": float("inf")}, "density_scale: must be a finite number > 0"),
+    ],
+)
+def test_bad_setup_requests(tmp_path, kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        setup_case("A", tmp_path / "bad", size=0.05, flaw_scale=0.4, plots=False, **kwargs)
+    assert not (tmp_path / "bad" / "case.in").exists()
+
+
+def test_ensemble_runs_and_their_states(tmp_path):
+    from fracnet.cases.runner import RUN_INFO, CaseRun, _request, run_state, runs_requested
+
+    runs = runs_requested(["A", "B"], (0, 1), (0, 2))
+    assert len(runs) == 8 and runs[0] == CaseRun("A", 0, 0) and runs[-1] == CaseRun("B", 1, 2)
+    assert [r.name for r in runs[:4]] == ["case_A", "case_B", "case_A1", "case_B1"]
+    with pytest.raises(ValueError, match="seeds: need non-negative integers"):
+        runs_requested(["A"], (0,), (-1,))
+    run, d = CaseRun("A", 1, 2), tmp_path / "case_A1_s2"
+    req = _request(run, 1, {"t_end": 0.01})
+    assert run_state(d, req) == "fresh"
+    (d / "restart").mkdir(parents=True)
+    (d / "case.json").write_text("{}")
+    (d / "restart" / "restart.100").write_bytes(b"x")
+    (d / "restart" / "restart.100.check").write_text("size 1\ncrc32 0\n")
+    assert run_state(d, req) == "fresh"  # resume only from a file that passes its check
+    import zlib
+
+    from fracnet.cases.restart import CHECK_MAGIC, CHECK_VERSION
+
+    (d / "restart" / "restart.100.check").write_text(
+        f"{CHECK_MAGIC} {CHECK_VERSION}\nfile restart.100\nstep 100\nbytes 1\n"
+        f"crc32 {zlib.crc32(b'x'):08x}\n"
+    )
+    assert run_state(d, req) == "resume"
+    (d / RUN_INFO).write_text(json.dumps({**req, "wall_seconds": 1.0}))
+    assert run_state(d, req) == "done"
+    assert run_state(d, _request(run, 1, {"t_end": 0.02})) == "fresh"  # another request
 
 
 def test_ghost_cutoff_covers_every_ring():

@@ -193,9 +193,9 @@ def test_lab_settings_reject_bad_values():
 
 
 def test_lab_settings_resolve_the_time_step_from_the_specimen(tmp_path):
-    from fracnet.lab.timestep import specimen_stable_step
     from fracnet.materials import load_material
     from fracnet.specimen.datafile import write_data
+    from fracnet.specimen.timestep import specimen_stable_step
 
     write_data(
         tmp_path / "specimen.data", "two disks", np.array([[0.0, 0.0], [2.4e-3, 0.0]]),

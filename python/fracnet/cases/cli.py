@@ -3,7 +3,7 @@
 ::
 
     fracnet case setup A -o out/cases/case_A [--specimen 1] [--material M] [--size S]
-    fracnet case run A B C [--np 2] [--quick] [--all-specimens] [--out out/cases]
+    fracnet case run A B C [--np 1] [--jobs 2] [--specimens 0 1 2] [--seeds 3] [--quick]
     fracnet case summary out/cases/case_A out/cases/case_B ... --out out/cases
     fracnet case resume out/cases/case_A        # called by the deck with -var resume 1
 """
@@ -24,7 +24,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     s.add_argument("case", help="A, B or C")
     s.add_argument("-o", "--out", type=Path, required=True, help="run directory")
     s.add_argument("--specimen", type=int, default=0, help="specimen 0, 1 or 2 (seed)")
-    s.add_argument("--material", type=Path, default=None, help="material file (Table 2)")
+    s.add_argument(
+        "--material", type=Path, default=None, help="material file (default: the calibrated one)"
+    )
+    s.add_argument(
+        "--density-scale", type=float, default=None, help="mass scaling factor (default 400)"
+    )
+    s.add_argument("--fluid", default="mass", help="fluid model: mass (default) or paper")
     s.add_argument("--size", type=float, default=None, help="specimen side (m), default 0.2")
     s.add_argument("--flaw-scale", type=float, default=1.0, help="factor on flaw lengths")
     s.add_argument("--no-plots", action="store_true", help="skip minerals.png")
@@ -37,10 +43,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
     r = sub.add_parser("run", help="run cases with the decks, analyse them, write the summary")
     r.add_argument("cases", nargs="*", default=["A", "B", "C"], help="cases (default A B C)")
-    r.add_argument("--np", type=int, default=2, help="MPI ranks per run (default 2)")
+    r.add_argument("--np", type=int, default=1, help="MPI ranks per run (default 1)")
+    r.add_argument("--jobs", type=int, default=None, help="runs at a time (default cores / np)")
+    r.add_argument(
+        "--specimens", type=int, nargs="+", default=None, help="specimens (default 0 1 2)"
+    )
+    r.add_argument(
+        "--seeds", type=int, default=None, help="perturbation seeds per specimen (default 3)"
+    )
     r.add_argument("--out", type=Path, default=None, help="directory of the run directories")
     r.add_argument("--quick", action="store_true", help="the QUICK size (docs/cases.md)")
-    r.add_argument("--all-specimens", action="store_true", help="also specimens 1 and 2")
     r.add_argument("--t-end", type=float, default=None, help="injection time (s)")
     r.add_argument("--material", type=Path, default=None, help="material file")
     r.add_argument("--var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"))
@@ -84,6 +96,8 @@ def main(args: argparse.Namespace) -> int:
                 flaw_scale=args.flaw_scale,
                 plots=not args.no_plots,
                 force=args.force,
+                fluid=args.fluid,
+                **({} if args.density_scale is None else {"density_scale": args.density_scale}),
             )
         except Exception:
             # never leave the files of an earlier request for the deck to run on

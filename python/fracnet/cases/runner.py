@@ -1,19 +1,23 @@
-"""``fracnet case run`` (``make cases``): run the case decks, analyse, summarise.
+"""``fracnet case run`` (``make cases``): run the case decks in ensembles, analyse, summarise.
 
-For each requested run it calls the deck exactly as a user would
-(``mpirun -np N lmp -in inputs/case_{A,B,C}.in -var run_dir ... -var specimen ...``, from the
-repository root), then ``fracnet analyse`` on the run directory (under ``mpirun -np N``:
-frames split over the ranks), and finally writes ``summary.md`` / ``summary.json``
-(:mod:`fracnet.cases.summary`) into the output directory.
+For each requested run (case x specimen x perturbation seed) it calls the deck exactly as
+a user would (``mpirun -np N lmp -in inputs/case_{A,B,C}.in -var run_dir ... -var specimen
+... -var seed ...``, from the repository root), then ``fracnet analyse`` on the run
+directory, and finally writes ``summary.md`` / ``summary.json``
+(:mod:`fracnet.cases.summary`) into the output directory.  ``--jobs`` runs go at a time
+(``--np`` ranks each; jobs x np should be the cores).
+
+Resuming: a run whose ``run_info.json`` records the same request is finished and skipped;
+one with restart files and no ``run_info.json`` (killed) continues from its newest valid
+restart file (``-var resume 1``); anything else starts afresh.  So ``make cases`` again
+after an interruption goes on where it stopped.
 
 Sizes:
 
 * full (default): the paper's 20 x 20 cm specimens to 0.28 s of injection, dumps every
-  0.01 s -> ``out/cases``;
-* ``--quick`` (``make cases QUICK=1``): the same full-size specimens and flaws, injection
-  time cut to ``QUICK_T_END`` (0.01 s: breakdown, crack growth to the boundary and
-  coalescence all happen within the first 5 ms in our model), dumps every 1 ms ->
-  ``out/cases-quick``.
+  0.01 s -> ``out/cases``; the ensemble is specimens 0, 1, 2 x seeds 0, 1, 2;
+* ``--quick`` (``make cases QUICK=1``): specimen 0, seed 0 of each case, injection time cut
+  to ``QUICK_T_END``, dumps every 2 ms -> ``out/cases-quick``.
 """
 
 from __future__ import annotations
@@ -24,46 +28,88 @@ import os
 import subprocess
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
 from pathlib import Path
 
 from fracnet.cases.setup import run_name
 from fracnet.repo import INPUTS, REPO_ROOT
 
-QUICK_T_END = 0.01
-QUICK_VARIABLES = {"t_end": QUICK_T_END, "dump_dt": 1e-3, "restart_dt": 5e-3}
+QUICK_T_END = 0.02
+QUICK_VARIABLES = {"t_end": QUICK_T_END, "dump_dt": 2e-3, "restart_dt": 1e-2}
+#: The ensemble of a full campaign (issue: cases A, B, C on specimens 0-2 x 3 seeds).
+SPECIMENS = (0, 1, 2)
+SEEDS = (0, 1, 2)
+RUN_INFO = "run_info.json"
 
 
-def runs_requested(cases: list[str], all_specimens: bool) -> list[tuple[str, int]]:
-    specimens = (0, 1, 2) if all_specimens else (0,)
-    return [(c, s) for s in specimens for c in cases]
+@dataclass(frozen=True)
+class CaseRun:
+    """One run of the campaign: case, specimen (generator seed) and perturbation seed."""
+
+    case: str
+    specimen: int = 0
+    seed: int = 0
+
+    @property
+    def name(self) -> str:
+        return run_name(self.case, self.specimen, self.seed)
 
 
-def run_one(case: str, specimen: int, run_dir: Path, nprocs: int, variables: dict) -> float:
-    """Run one case deck to completion; return the wall time (s)."""
+def runs_requested(
+    cases: list[str], specimens: tuple[int, ...] = (0,), seeds: tuple[int, ...] = (0,)
+) -> list[CaseRun]:
+    """The runs of an ensemble, seed-major so that a cut campaign covers every case."""
+    for name, values in (("specimens", specimens), ("seeds", seeds)):
+        if not values or any(isinstance(v, bool) or int(v) != v or v < 0 for v in values):
+            raise ValueError(f"{name}: need non-negative integers, got {values!r}")
+    return [CaseRun(c, sp, se) for se in seeds for sp in specimens for c in cases]
+
+
+def _request(run: CaseRun, nprocs: int, variables: dict) -> dict:
+    var = {"specimen": run.specimen, "seed": run.seed, **variables}
+    return {"case": run.case, "variables": {k: str(v) for k, v in var.items()}}
+
+
+def run_state(run_dir: Path, request: dict) -> str:
+    """``"done"`` (finished with the same request), ``"resume"`` (killed: a restart file that
+    passes its check, no record) or ``"fresh"``."""
+    info = run_dir / RUN_INFO
+    if info.is_file():
+        try:
+            rec = json.loads(info.read_text())
+        except json.JSONDecodeError:
+            rec = {}
+        same = rec.get("case") == request["case"] and rec.get("variables") == request["variables"]
+        return "done" if same else "fresh"
+    from fracnet.cases.restart import restart_files, verify_restart
+
+    if (run_dir / "case.json").is_file() and any(
+        verify_restart(path) is None for _, path in restart_files(run_dir / "restart")
+    ):
+        return "resume"
+    return "fresh"
+
+
+def run_one(run: CaseRun, run_dir: Path, nprocs: int, variables: dict) -> float:
+    """Run one case deck to completion (resuming a killed run); return the wall time (s)."""
     from fracnet.paper import CASE_T_END
     from fracnet.run import default_progress, run_lammps
 
     run_dir.mkdir(parents=True, exist_ok=True)
-    deck = INPUTS / f"case_{case}.in"
-    var = {"specimen": specimen, "run_dir": run_dir, **variables}
+    deck = INPUTS / f"case_{run.case}.in"
+    request = _request(run, nprocs, variables)
+    var = {"specimen": run.specimen, "seed": run.seed, "run_dir": run_dir, **variables}
+    state = run_state(run_dir, request)
+    if state == "resume":
+        var["resume"] = 1
     t0 = time.perf_counter()
     # the deck's t_end (inputs/case_common.in) is the paper's when not given
-    progress = default_progress(run_dir.name, float(var.get("t_end", CASE_T_END)))
+    progress = default_progress(run.name, float(var.get("t_end", CASE_T_END)))
     run_lammps(deck, nprocs=nprocs, cwd=REPO_ROOT, variables=var, log=None, progress=progress)
     wall = time.perf_counter() - t0
-    (run_dir / "run_info.json").write_text(
-        json.dumps(
-            {
-                "case": case,
-                "specimen": specimen,
-                "nprocs": nprocs,
-                "wall_seconds": wall,
-                "variables": {k: str(v) for k, v in var.items()},
-            },
-            indent=1,
-        )
-        + "\n"
-    )
+    record = {**request, "nprocs": nprocs, "wall_seconds": wall, "resumed": state == "resume"}
+    (run_dir / RUN_INFO).write_text(json.dumps(record, indent=1) + "\n")
     return wall
 
 
@@ -90,7 +136,10 @@ def run_cases(args: argparse.Namespace) -> int:
         check_case(c)
     if args.np < 1:
         raise ValueError(f"np: must be >= 1, got {args.np}")
-    out = args.out or (REPO_ROOT / "out" / ("cases-quick" if args.quick else "cases"))
+    jobs = args.jobs or max(1, (os.cpu_count() or 1) // args.np)
+    if jobs < 1:
+        raise ValueError(f"jobs: must be >= 1, got {jobs}")
+    out = Path(args.out or (REPO_ROOT / "out" / ("cases-quick" if args.quick else "cases")))
     variables: dict = dict(QUICK_VARIABLES) if args.quick else {}
     if args.t_end is not None:
         variables["t_end"] = args.t_end
@@ -98,20 +147,46 @@ def run_cases(args: argparse.Namespace) -> int:
         variables["material"] = Path(args.material).resolve()
     for name, value in args.var:
         variables[name] = value
-    run_dirs = []
-    for case, specimen in runs_requested(args.cases, args.all_specimens):
-        run_dir = Path(out) / run_name(case, specimen)
-        run_dirs.append(run_dir)
-        if not args.no_run:
-            print(f"fracnet case run: {run_dir.name} on {args.np} rank(s) ...", flush=True)
-            wall = run_one(case, specimen, run_dir, args.np, variables)
-            print(f"  LAMMPS {wall:.0f} s", flush=True)
-        t = analyse(run_dir, args.np)
-        print(f"  fracnet analyse {run_dir.name}: {t:.0f} s", flush=True)
+    specimens = tuple(args.specimens) if args.specimens else ((0,) if args.quick else SPECIMENS)
+    seeds = tuple(range(args.seeds)) if args.seeds is not None else ((0,) if args.quick else SEEDS)
+    runs = runs_requested(args.cases, specimens, seeds)
+    run_dirs = [out / r.name for r in runs]
+    t_start = time.perf_counter()
+    finished = 0
+
+    def one(k: int) -> None:
+        nonlocal finished
+        run, run_dir = runs[k], run_dirs[k]
+        state = run_state(run_dir, _request(run, args.np, variables))
+        if args.no_run or state == "done":
+            note = "finished before" if state == "done" else "not run (--no-run)"
+        else:
+            print(f"fracnet case run: {run.name} on {args.np} rank(s) ({state}) ...", flush=True)
+            note = f"LAMMPS {run_one(run, run_dir, args.np, variables):.0f} s"
+        if (run_dir / RUN_INFO).is_file() and not (run_dir / "analysis" / "summary.json").is_file():
+            note += f", analysis {analyse(run_dir, args.np):.0f} s"
+        finished += 1
+        elapsed = time.perf_counter() - t_start
+        left = elapsed / finished * (len(runs) - finished)
+        print(
+            f"fracnet case run: {run.name} {note} [{finished}/{len(runs)}; elapsed "
+            f"{elapsed / 60:.1f} min, about {left / 60:.0f} min to go]",
+            flush=True,
+        )
+
+    print(
+        f"fracnet case run: {len(runs)} run(s) ({', '.join(args.cases)} x specimens "
+        f"{list(specimens)} x seeds {list(seeds)}), {jobs} at a time x {args.np} rank(s) -> {out}",
+        flush=True,
+    )
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        for future in [pool.submit(one, k) for k in range(len(runs))]:
+            future.result()
+    done = [d for d in run_dirs if (d / RUN_INFO).is_file()]
     title = "fracnet cases" + (
         f" (QUICK: t_end = {variables.get('t_end', QUICK_T_END):g} s)" if args.quick else ""
     )
-    write_summary(run_dirs, out, title=title)
-    print((Path(out) / "summary.md").read_text())
+    write_summary(done, out, title=title)
+    print((out / "summary.md").read_text())
     print(f"fracnet case run: wrote {out}/summary.md and summary.json")
     return 0

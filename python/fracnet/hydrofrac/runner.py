@@ -8,7 +8,6 @@ and the overrides of :class:`FluidSettings`.
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import math
 import shlex
@@ -16,7 +15,7 @@ import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from fracnet.materials import Material
+from fracnet.materials import Material, scaled_material
 from fracnet.repo import INPUTS
 
 #: The deck (repository copy).
@@ -80,11 +79,10 @@ class FluidSettings:
         """The keyword string of ``fix pore/network``."""
         from fracnet.decks import fluid_options
 
-        words = fluid_options(material, self.model)
+        residual = (self.a_res, self.multiplier) if self.crack == "residual" else None
+        words = fluid_options(material, self.model, residual)
         if self.viscosity is not None:
             words += f" viscosity {self.viscosity:.10g}"
-        if self.crack == "residual":
-            words += f" crack residual {self.a_res:.10g} {self.multiplier:.10g}"
         words += f" every {self.every}"
         return (words + " " + self.extra).strip()
 
@@ -154,19 +152,6 @@ class InjectionRun:
     material: str
     nprocs: int
     wall_time: float
-
-
-def scaled_material(material: Material, factor: float) -> Material:
-    """``material`` with every mineral density multiplied by ``factor``."""
-    _finite_positive("density_scale", factor)
-    if factor == 1.0:
-        return material
-    return dataclasses.replace(
-        material,
-        minerals=tuple(
-            dataclasses.replace(m, density=m.density * factor) for m in material.minerals
-        ),
-    )
 
 
 def run_injection(

@@ -360,7 +360,7 @@ class EnsembleEvaluator:
 
     def settings(self) -> dict:
         from fracnet.lab.runner import LabSettings
-        from fracnet.lab.timestep import DT_FRACTION
+        from fracnet.specimen.timestep import DT_FRACTION
 
         f = self.dt_fraction or DT_FRACTION
         return {

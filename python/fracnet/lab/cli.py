@@ -12,7 +12,7 @@
     fracnet lab analyse RUN_DIR --test ucs|tension|brazilian|scb [--figure curve.png]
 
 Without ``--dt`` the time step is ``--dt-fraction`` (default
-:data:`fracnet.lab.timestep.DT_FRACTION`) of the specimen's stable step sqrt(m_min / k_max)
+:data:`fracnet.specimen.timestep.DT_FRACTION`) of the specimen's stable step sqrt(m_min / k_max)
 with the material (docs/lab.md).
 """
 
@@ -24,7 +24,7 @@ from pathlib import Path
 
 from fracnet.lab import TESTS
 from fracnet.lab.runner import DEFAULT_PLATEN, MECHANICAL_TESTS
-from fracnet.lab.timestep import DT_FRACTION
+from fracnet.specimen.timestep import DT_FRACTION
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

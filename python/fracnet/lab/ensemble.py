@@ -207,7 +207,7 @@ class Job:
 
     def weight(self) -> float:
         """Particles x steps of the run, a-priori (the unit of the remaining-time guess)."""
-        from fracnet.lab.timestep import lab_time_step
+        from fracnet.specimen.timestep import lab_time_step
 
         dt = self.settings.dt
         if dt is None:

@@ -21,8 +21,8 @@ from pathlib import Path
 from fracnet import bonds
 from fracnet.decks import fluid_options
 from fracnet.lab import template
-from fracnet.lab.timestep import DT_FRACTION
 from fracnet.materials import Material
+from fracnet.specimen.timestep import DT_FRACTION
 
 #: File names inside a run directory.
 COEFFICIENTS = "lab_coefficients.in"
@@ -52,7 +52,7 @@ class LabSettings:
         the loading roller of the SCB test).
     dt : float or None
         Time step (s); ``None``: ``dt_fraction`` x the stable step of the material on the
-        specimen (:func:`fracnet.lab.timestep.lab_time_step`), resolved by
+        specimen (:func:`fracnet.specimen.timestep.lab_time_step`), resolved by
         :meth:`resolve`.
     dt_fraction : float
         Fraction of the stable step sqrt(m_min / k_max) when ``dt`` is ``None``.
@@ -129,7 +129,7 @@ class LabSettings:
     def resolve(self, material: Material, specimen: str | Path) -> tuple[LabSettings, dict]:
         """The settings with ``dt``, ``every`` and ``chunk`` filled in, and the record of the
         stable step (dt_s, fraction, m_min, k_max) behind ``dt``."""
-        from fracnet.lab.timestep import lab_time_step
+        from fracnet.specimen.timestep import lab_time_step
 
         dt_used, s = lab_time_step(material, specimen, self.dt_fraction)
         record = {"stable_step": s.to_dict(), "dt_fraction": self.dt_fraction}

@@ -66,11 +66,11 @@ from fracnet.lab.plan import (
     POOLED,
     STAGES,
 )
-from fracnet.lab.timestep import DT_FRACTION
 from fracnet.lammps_log import first_error, read_log
 from fracnet.materials import CALIBRATED, CALIBRATED_SHEAR, DEFAULT_MATERIAL, load_material
 from fracnet.paper import K_IC, TARGETS
 from fracnet.repo import REPO_ROOT, git_commit
+from fracnet.specimen.timestep import DT_FRACTION
 
 
 @dataclasses.dataclass(frozen=True)
@@ -279,7 +279,7 @@ class Validation:
 
     def timestep(self) -> None:
         """dt_s, the step used and 2 / omega_max for every material and specimen kind."""
-        from fracnet.lab.timestep import critical_step, lab_time_step
+        from fracnet.specimen.timestep import critical_step, lab_time_step
 
         out = {}
         for tag, mat in self.materials.items():

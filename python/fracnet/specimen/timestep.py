@@ -16,7 +16,7 @@ highest natural frequency of the linearised specimen.  Two estimates:
   normal, shear and bending springs, ``scipy.sparse.linalg.eigsh``).  Rotation matters: for
   two equal disks and stiffness ratio 1.5 the coupled shear-rotation mode has
   omega^2 = 6 k_s / m = 4 k_n / m, above the normal mode's 2 k_n / m
-  (``tests/python/test_lab_timestep.py``).
+  (``tests/python/test_specimen_timestep.py``).
 
 Units: SI, plane strain with unit thickness (team convention): masses per metre, springs in
 N/m per metre.

@@ -8,7 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from fracnet.lab.timestep import (
+from fracnet.materials import load_material
+from fracnet.specimen.datafile import DataFile, write_data
+from fracnet.specimen.timestep import (
     disk_mass,
     lab_time_step,
     max_frequency,
@@ -18,8 +20,6 @@ from fracnet.lab.timestep import (
     stable_step,
     stiffness_matrix,
 )
-from fracnet.materials import load_material
-from fracnet.specimen.datafile import DataFile, write_data
 
 TABLE2 = load_material()
 
@@ -114,7 +114,7 @@ def test_bad_specimen_types_are_named(tmp_path):
 
     d = read_data(spec / "specimen.data")
     bad = DataFile(**{**d.__dict__, "atom_type": np.array([7, 7])})
-    from fracnet.lab.timestep import bond_normal_stiffnesses
+    from fracnet.specimen.timestep import bond_normal_stiffnesses
 
     with pytest.raises(ValueError, match="atom types"):
         bond_normal_stiffnesses(TABLE2, bad)
