@@ -4,7 +4,7 @@
 #                  (editable, built by scikit-build-core in build/; `pip install .` makes a wheel)
 #   make demo      small two-flaw injection case (case A scaled), figures in demo_out/
 #   make test      C++ kernel tests and the Python/LAMMPS test suite
-#   make validate  virtual laboratory + KGD, report in docs/validation.md (QUICK=1: minutes)
+#   make validate  virtual laboratory, report in docs/validation.md (QUICK=1: minutes)
 #   make validate-hydraulics  hydraulic-fracture validation of the fluid model (Sneddon,
 #                  toughness, breakdown, KGD, viscous case, coupling): docs/hydraulics.md
 #   make cases     the paper's cases A, B, C on $(NP) ranks + summary (out/cases/summary.md);
@@ -95,10 +95,10 @@ fuzz: install
 bench: install
 	$(PY) -m fracnet.bench $(if $(FULL),--full) $(BENCH_ARGS)
 
-# The virtual laboratory on specimen ensembles, time-step and quasi-static checks,
-# permeability and KGD; writes docs/validation.md and docs/img/validation/ (docs/lab.md).
+# The virtual laboratory on specimen ensembles, time-step and quasi-static checks and
+# permeability; writes docs/validation.md and docs/img/validation/ (docs/lab.md).
 # QUICK=1: small specimens, few seeds, fast rates (minutes).  $(NP) runs at a time, one MPI
-# rank each; VALIDATE_ARGS="--skip kgd" or "--only lab" and so on for a subset.
+# rank each; VALIDATE_ARGS="--skip elastic" or "--only lab" and so on for a subset.
 validate: install
 	$(PY) -m fracnet.lab.validate $(if $(filter 1 yes true,$(QUICK)),--quick) --np 1 --jobs $(NP) $(VALIDATE_ARGS) --out validate_out
 

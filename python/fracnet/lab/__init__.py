@@ -3,7 +3,8 @@
 - :mod:`~fracnet.lab.runner`: coefficient files of a material for ``bond_style gbm/2d``
   and runs of the deck templates ``inputs/lab/{ucs,tension,brazilian}.in``;
 - :mod:`~fracnet.lab.flow`: permeability (Eq. 25 and Darcy through ``fix pore/network``,
-  ``inputs/lab/permeability.in``) and the KGD injection (``inputs/lab/kgd.in``);
+  ``inputs/lab/permeability.in``) and readers of the KGD injection deck
+  (``inputs/lab/kgd.in``; the KGD benchmark is :mod:`fracnet.hydrofrac`'s);
 - :mod:`~fracnet.lab.results`: stress-strain curve and break records of a run ->
   E, nu (plane strain, start to half peak), strength, crack counts by mode and kind;
 - :mod:`~fracnet.lab.disk`: a Brazilian disk cut from a generated specimen;

@@ -1,4 +1,4 @@
-"""Figures of the virtual laboratory: stress-strain curves, crack maps, flow, KGD.
+"""Figures of the virtual laboratory: stress-strain curves, crack maps, flow.
 
 All functions write a small PNG (Agg backend, 100 dpi) and return its path.
 """
@@ -161,65 +161,4 @@ def plot_flow(t, q_in, q_out, path: str | Path, title: str = "") -> Path:
     if title:
         ax.set_title(title)
     ax.legend(fontsize="small")
-    return _save(fig, path)
-
-
-def plot_kgd_figure(
-    series: Sequence[dict],
-    E: float,
-    nu: float,
-    mu: float,
-    Q0: float,
-    K_IC: float,
-    path: str | Path,
-    title: str = "",
-) -> Path:
-    """Fig. 14: half-length versus time with both vertices and the paper's Eq. 26 curves.
-
-    ``series``: one dict per simulation with ``t``, ``length``, ``label`` and optionally
-    ``fit`` (a :class:`fracnet.analysis.kgd.PowerLaw`) and ``fit_from`` (s).
-    """
-    from fracnet.analysis.kgd import plot_kgd
-
-    fig, ax = _figure(6.5, 4.5)
-    times = [np.asarray(s["t"], dtype=float) for s in series]
-    pos = np.concatenate([t[t > 0] for t in times]) if times else np.zeros(0)
-    t_range = (pos.min() * 0.8, pos.max() * 1.25) if pos.size else None
-    # closed forms only (no simulation points): every series is drawn below
-    plot_kgd(ax, [], [], E, nu, mu, Q0, K_IC, t_range=t_range)
-    markers = "os^v"
-    for k, (s, t) in enumerate(zip(series, times, strict=True)):
-        length = np.asarray(s["length"], dtype=float)
-        mask = (t > 0) & (length > 0)
-        colour = f"C{k + 4}"
-        ax.loglog(
-            t[mask], length[mask], markers[k % 4], color=colour, ms=4, mfc="none", label=s["label"]
-        )
-        fit = s.get("fit")
-        if fit is not None and mask.any():
-            tt = np.geomspace(max(t[mask].min(), s.get("fit_from") or 0.0), t[mask].max(), 50)
-            ax.loglog(tt, fit(tt), color=colour, lw=0.8, label=f"fit t^{fit.exponent:.2f}")
-    ax.legend(fontsize="x-small")
-    if title:
-        ax.set_title(title)
-    return _save(fig, path)
-
-
-def plot_histories(
-    series: Sequence[dict], path: str | Path, ylabel: str, title: str = "", y2label: str = ""
-) -> Path:
-    """Several time histories ``{t, y, label}`` (solid) with optional ``y2`` (dashed, right)."""
-    fig, ax = _figure()
-    ax2 = ax.twinx() if any("y2" in s for s in series) else None
-    for k, s in enumerate(series):
-        ax.plot(s["t"], s["y"], color=f"C{k + 4}", label=s["label"])
-        if ax2 is not None and "y2" in s:
-            ax2.plot(s["t"], s["y2"], "--", color=f"C{k + 4}", lw=0.8)
-    ax.set_xlabel("time since injection start (s)")
-    ax.set_ylabel(ylabel)
-    if ax2 is not None:
-        ax2.set_ylabel(y2label)
-    ax.legend(fontsize="small", loc="upper left")
-    if title:
-        ax.set_title(title)
     return _save(fig, path)

@@ -22,7 +22,6 @@ from fracnet.repo import INPUTS
 MPa, GPa = 1e6, 1e9
 RATIO_TOLERANCE = 0.10  # "near 21.5": within 10 %
 QUASI_STATIC_TOLERANCE = 0.02  # halving the loading rate changes the peak by less
-KGD_EXPONENT_TOLERANCE = 0.15  # a fitted KGD exponent this close to 2/3 counts as 2/3
 #: The paper's Fig. 12 mechanism, our reading of its caption and text: inter-grain tensile
 #: cracks are most of the cracks, intra-grain tensile cracks "a small number", and
 #: inter-grain shear cracks present (red lines): at least this fraction of the cracks at the
@@ -156,26 +155,6 @@ def mechanism_verdict(census: dict | None) -> tuple[bool | None, str]:
     return ok, text
 
 
-def lefm_breakdown(k: dict) -> float | None:
-    """Pressure that makes a straight crack of the flaw's length grow under the confinement:
-    sigma_conf + K_IC / (pi a)^(1/2), a = flaw half-length (Griffith, uniform pressure)."""
-    try:
-        a = 0.5 * float(k["flaw_length"])
-        return float(k["confinement"]) + float(k["K_IC"]) / math.sqrt(math.pi * a)
-    except (KeyError, TypeError, ValueError):
-        return None
-
-
-def apparent_toughness(k: dict) -> float | None:
-    """K = (p_break - sigma_conf) (pi a)^(1/2): the toughness the breakdown pressure implies
-    for a straight crack of the flaw's length (the inverse of :func:`lefm_breakdown`)."""
-    try:
-        a = 0.5 * float(k["flaw_length"])
-        return (float(k["breakdown_pressure"]) - float(k["confinement"])) * math.sqrt(math.pi * a)
-    except (KeyError, TypeError, ValueError):
-        return None
-
-
 def _rel(img: Path, report: Path) -> str:
     try:
         return str(img.resolve().relative_to(report.resolve().parent))
@@ -239,10 +218,6 @@ class Report:
 
     def tags(self) -> list[str]:
         return [t for t in ("table2", "calibrated", "shear") if self.ens(t)]
-
-    def lab(self, key: str) -> dict | None:
-        """A single run's result (KGD section compatibility)."""
-        return _g(self.r, "runs", key, "result")
 
     # -------------------------------------------------------------- figures
     def make_figures(self) -> dict[str, Path | None]:
@@ -327,103 +302,7 @@ class Report:
                 )
 
             attempt("permeability", flow_fig)
-        self._kgd_figures(figs, attempt)
         return figs
-
-    def kgd_variants(self) -> list[tuple[str, dict]]:
-        """The KGD runs of the injection specimen, Eq. 12 as published first."""
-        from fracnet.lab.plan import KGD_VARIANTS
-
-        out = []
-        for v in KGD_VARIANTS:
-            k = _g(self.r, "kgd", v.key)
-            if k and not v.probe:
-                out.append((v.key, k))
-        return out
-
-    @staticmethod
-    def kgd_label(k: dict) -> str:
-        vc = k.get("volume_change", "no")
-        name = "Eq. 12 as published" if vc == "no" else "with the pore-volume change"
-        return (
-            f"{name} (volume_change {vc}, every {k.get('fluid_every')}, m = {k.get('expansion')})"
-        )
-
-    def _kgd_figures(self, figs: dict, attempt) -> None:
-        from fracnet.lab import plots
-        from fracnet.lab.results import read_cracks, read_curve
-
-        variants = [(key, k, self.run_dir(key)) for key, k in self.kgd_variants()]
-        variants = [(key, k, d) for key, k, d in variants if d is not None]
-        if not variants:
-            return
-        first = variants[0][1]
-
-        def kgd_fig():
-            from fracnet.analysis.kgd import PowerLaw
-
-            series = []
-            for _, k, _ in variants:
-                fit = None
-                if k.get("exponent") is not None and k.get("prefactor") is not None:
-                    fit = PowerLaw(k["exponent"], k["prefactor"], 0)
-                series.append(
-                    {
-                        "t": k["t"],
-                        "length": k["length"],
-                        "label": self.kgd_label(k),
-                        "fit": fit,
-                        "fit_from": k.get("fit_from"),
-                    }
-                )
-            return plots.plot_kgd_figure(
-                series,
-                first["E"],
-                first["nu"],
-                first["mu"],
-                first["Q0"],
-                first["K_IC"],
-                self.img / "kgd.png",
-                title="KGD: half-length from the injection point",
-            )
-
-        attempt("kgd", kgd_fig)
-
-        def kgd_hist():
-            series = []
-            for _, k, d in variants:
-                h = read_curve(d / "injection.txt")
-                series.append(
-                    {
-                        "t": h["time"],
-                        "y": h["max_pressure"] / MPa,
-                        "y2": h["cracks"],
-                        "label": self.kgd_label(k),
-                    }
-                )
-            return plots.plot_histories(
-                series,
-                self.img / "kgd_pressure.png",
-                "maximum pore pressure (MPa), solid",
-                "KGD injection",
-                y2label="cracks, dashed",
-            )
-
-        attempt("kgd_pressure", kgd_hist)
-        ks = _g(self.r, "specimens", "kgd") or {}
-        if ks:
-            for key, k, d in variants:
-                attempt(
-                    f"{key}_cracks",
-                    lambda d=d, key=key, k=k: plots.plot_crack_map(
-                        read_cracks(d / "cracks.dump"),
-                        self.img / f"{key}_cracks.png",
-                        (0.0, ks["width"], 0.0, ks["height"]),
-                        title=f"KGD cracks at the end, volume_change {k.get('volume_change')}",
-                    ),
-                )
-
-    # -------------------------------------------------------------- sections
 
     # -------------------------------------------------------------- sections
     def header(self) -> None:
@@ -431,7 +310,7 @@ class Report:
         plan = self.r.get("plan", {})
         quick = plan.get("name") == "quick"
         self.add(
-            "# Validation report: virtual laboratory, calibration, permeability, KGD",
+            "# Validation report: virtual laboratory, calibration, permeability",
             "",
             "Generated by `" + self.r.get("command", "make validate") + "` "
             "(`fracnet.lab.validate` + `fracnet.lab.report`); do not edit: rerun it. "
@@ -490,7 +369,7 @@ class Report:
         sp = self.r.get("specimens", {})
         self.section("Specimens")
         rows = []
-        for key in ("ucs", "disk", "scb", "kgd", "kgd_small"):
+        for key in ("ucs", "disk", "scb"):
             s = sp.get(key)
             if not s:
                 continue
@@ -728,9 +607,9 @@ class Report:
             "(which start near 10-15 % of the peak); the secant values to half the peak include "
             "that damage. The intact E' (calibrated: "
             f"{_f(mod.get('E_prime_intact'), GPa, 4)} GPa) is the modulus handed to "
-            "fracture-mechanics closed forms (the KGD section uses it); it is written to "
-            "`validate_out/moduli.json` and `validation.json` (`moduli`) for the other stages "
-            "and for the hydraulics work (its Sneddon measurement is the cross-check).",
+            "fracture-mechanics closed forms; it is written to `validate_out/moduli.json` and "
+            "`validation.json` (`moduli`) for the hydraulics work (its Sneddon measurement is "
+            "the cross-check).",
             "",
         )
         for test, cap in (
@@ -1316,251 +1195,18 @@ class Report:
             "and into the outlet set approach the same steady value",
         )
 
-    def kgd(self, figs) -> None:
-        self.section("KGD hydraulic fracture")
-        variants = self.kgd_variants()
-        if not variants:
-            self.add("*(not run: see failed stages)*", "")
-            return
-        from fracnet.analysis.kgd import plane_strain_modulus
-
-        k = variants[0][1]
-        ks = _g(self.r, "specimens", "kgd") or {}
-        Ep = plane_strain_modulus(k["E"], k["nu"])
-        runs = ", ".join(f"`{key}`: {self.kgd_label(v)}" for key, v in variants)
+    def hydraulic_fracture(self) -> None:
+        """Where hydraulic fracture is validated (the KGD stage of earlier versions is gone;
+        an old ``validation.json`` with a ``kgd`` entry renders without it)."""
+        self.section("Hydraulic fracture")
         self.add(
-            f"Specimen {_f(ks.get('width'), 0.01, 3)} x {_f(ks.get('height'), 0.01, 3)} cm with "
-            f"one horizontal {_f(k.get('flaw_length'), 0.01, 2)} cm flaw at the centre, the full "
-            "domain (both wings; no half symmetry). Injection at the constant **total** rate "
-            f"Q0 = {_f(k['Q0'], 1, 3)} m^2/s per metre into the flaw pores (the paper's q'), "
-            "`fix pore/network` with `scheme limited 0.5`, Table 2's hydraulic parameters; "
-            f"{_f(k.get('confinement'), MPa, 3)} MPa servo confinement on all sides; densities "
-            f"x {_f(k['density_scale'], 1, 3)} with dt = {_f(k['dt'], 1, 2)} s (mass scaling, "
-            "docs/lab.md). The closed forms use the calibrated specimen's measured "
-            f"E = {_f(k['E'], GPa, 3)} GPa, nu = {_f(k['nu'], 1, 3)} (E' = {_f(Ep, GPa, 3)} GPa), "
-            f"mu = {_f(k['mu'], 1, 2)} Pa s, K_IC = {_f(k['K_IC'], MPa, 3)} MPa m^0.5: "
-            f"dimensionless toughness K = {_f(k['dimensionless_toughness'], 1, 3)}, between the "
-            "vertices, so the KGD half-length lies between the K-vertex (K large) and the "
-            "M-vertex (K = 0) curves, both proportional to t^(2/3). The half-length is the crack "
-            f"trajectory from each flaw tip (cracks linked within {_f(k.get('link_radii'), 1, 2)} "
-            "mean radii), averaged over the two tips, plus the flaw half-length: measured from "
-            f"the injection point. Runs: {runs}.",
-            "",
-            "The two runs differ only in Eq. 12. As published it updates a pore's pressure from "
-            "the net channel inflow alone, so a pore whose area grows keeps its pressure: an "
-            "opening crack costs no fluid. `volume_change yes` subtracts the pore-area change, "
-            "dP = Kf (sum q dt - dVd) / Vd ([physics-notes](architecture.md#external-references)), "
-            "so the opening fracture has to be "
-            "filled with injected fluid, as in the KGD model; the fluid then acts as a stiff "
-            "spring on the particles and the coupling needs a fluid update every mechanical step "
-            "(docs/physics-fluid.md).",
+            "KGD, Sneddon, the fracture toughness of slits and the breakdown time are validated "
+            "by the hydraulic-fracture campaign, `make validate-hydraulics` "
+            "(`python -m fracnet.hydrofrac`), with the mass-conserving fluid model against the "
+            "closed forms and the KGD transition solution: report "
+            "[docs/hydraulics.md](hydraulics.md).",
             "",
         )
-
-        def edge(v):
-            return f"{_f(v['t_end'], 1, 3)} s" + (
-                " (fracture reached the edge zone)" if v.get("stopped_at_edge") else ""
-            )
-
-        def fit(v):
-            return f"{_f(v['exponent'], 1, 3)} (t >= {_f(v['fit_from'], 1, 3)} s)"
-
-        rows_spec = [
-            ("first crack (breakdown) after", lambda v: _f(v["breakdown_time"], 1, 3, "s")),
-            ("max pore pressure before it", lambda v: _f(v["breakdown_pressure"], MPa, 3, "MPa")),
-            (
-                "LEFM estimate sigma_conf + K_IC / (pi a)^(1/2), a = flaw half-length",
-                lambda v: _f(lefm_breakdown(v), MPa, 3, "MPa"),
-            ),
-            (
-                "apparent toughness (p_break - sigma_conf) (pi a)^(1/2)",
-                lambda v: (
-                    _f(apparent_toughness(v), MPa, 3, "MPa m^0.5")
-                    + f" (K_IC of the closed forms: {_f(v.get('K_IC'), MPa, 3)})"
-                ),
-            ),
-            ("max pore pressure overall", lambda v: _f(v["peak_pressure"], MPa, 3, "MPa")),
-            ("end of the run", edge),
-            ("cracks", lambda v: str(v["cracks"])),
-            ("half-length at the end", lambda v: _f(v["l_end"], 1, 3, "m")),
-            ("fitted exponent n of l = A t^n (KGD: 2/3)", fit),
-            ("l / l(M-vertex) at the end", lambda v: _f(v["ratio_m"], 1, 3)),
-            ("l / l(K-vertex) at the end", lambda v: _f(v["ratio_k"], 1, 3)),
-            ("l / l(paper Eq. 26, C = 0.539, E')", lambda v: _f(v["ratio_c539"], 1, 3)),
-            ("l / l(paper Eq. 26, C = 0.515, E')", lambda v: _f(v["ratio_c515"], 1, 3)),
-            ("injected volume Q0 t", lambda v: _f(v.get("injected_volume"), 1, 3, "m^2")),
-            (
-                "increase of the summed pore areas (opening volume)",
-                lambda v: _f(v.get("opening_volume"), 1, 3, "m^2"),
-            ),
-            ("opening volume / injected volume", lambda v: _f(v.get("opening_fraction"), 1, 3)),
-            ("wall time", lambda v: _f(v.get("wall_time"), 1, 3, "s")),
-        ]
-        self.table(
-            ["quantity", *(self.kgd_label(v) for _, v in variants)],
-            [[label, *(fn(v) for _, v in variants)] for label, fn in rows_spec],
-        )
-        self.figure(
-            figs.get("kgd"),
-            "Fracture half-length against time with the M-vertex, the "
-            "K-vertex and the paper's Eq. 26 (C = 0.539, 0.515) as published",
-        )
-        self.figure(
-            figs.get("kgd_pressure"), "Maximum pore pressure and crack count during the injection"
-        )
-        for key, v in variants:
-            self.figure(
-                figs.get(f"{key}_cracks"), f"KGD cracks at the end of the run, {self.kgd_label(v)}"
-            )
-        self.add(*self.kgd_discussion(variants), "")
-        for key, pr in (_g(self.r, "kgd_probe") or {}).items():
-            self.add(self.kgd_probe_text(key, pr, variants), "")
-        ms = {key: v for key, v in (_g(self.r, "kgd") or {}).items() if key.startswith("kgd_small")}
-        if ms:
-            self.add(
-                "Mass-scaling check on the small KGD specimen (10 x 10 cm, Eq. 12 as published): "
-                "real densities with dt = 1e-7 s against densities x 100 with dt = 1e-6 s.",
-                "",
-            )
-            self.table(
-                [
-                    "run",
-                    "breakdown (s)",
-                    "p before breakdown (MPa)",
-                    "peak p (MPa)",
-                    "t end (s)",
-                    "l end (m)",
-                    "cracks",
-                    "exponent",
-                ],
-                [
-                    [
-                        key,
-                        _f(v["breakdown_time"], 1, 3),
-                        _f(v["breakdown_pressure"], MPa, 3),
-                        _f(v["peak_pressure"], MPa, 3),
-                        _f(v["t_end"], 1, 3),
-                        _f(v["l_end"], 1, 3),
-                        str(v["cracks"]),
-                        _f(v["exponent"], 1, 3),
-                    ]
-                    for key, v in sorted(ms.items())
-                ],
-            )
-
-    @staticmethod
-    def kgd_probe_text(key: str, pr: dict, variants: list[tuple[str, dict]]) -> str:
-        """The run with the pore-volume term and Table 2's m (expected to blow up)."""
-        m, kf = pr.get("expansion"), pr.get("bulk_modulus")
-        jump = -kf * (m - 1) if m is not None and kf is not None else None
-        ref = next((v for _, v in variants if v.get("volume_change") == "yes"), None)
-        first = pr.get("first_crack")
-        text = (
-            f"Why m = {_f((ref or {}).get('expansion'), 1, 3)} in the run with the pore-volume "
-            f"term: Eq. 13 multiplies the area of every pore next to a broken channel by m, so "
-            f"with Table 2's m = {_f(m, 1, 3)} a new crack makes Vd jump by a factor m in one "
-            f"update and the term drops the pressure of those pores by Kf (m - 1) = "
-            f"{_f(None if jump is None else -jump, MPa, 4)} MPa of suction. The same run with "
-            f"m = {_f(m, 1, 3)} (`{key}`, specimen `{pr.get('specimen')}`, injection cut at "
-            f"{_f(pr.get('tinject'), 1, 3)} s) "
-        )
-        if pr.get("error"):
-            text += (
-                f"stopped at t = {_f(pr.get('t_reached'), 1, 3)} s (last history row) with "
-                f"`{pr['error']}`; "
-            )
-        else:
-            text += f"ran to t = {_f(pr.get('t_reached'), 1, 3)} s without an error; "
-        if first is not None:
-            text += f"its first crack appeared at {_f(first, 1, 3)} s"
-        else:
-            text += "its history shows no crack up to that last row"
-        text += f" ({pr.get('cracks')} cracks in the last row)"
-        if ref and ref.get("breakdown_time") is not None:
-            text += (
-                f"; the run with m = {_f(ref.get('expansion'), 1, 3)} had its first crack at "
-                f"{_f(ref['breakdown_time'], 1, 3)} s"
-            )
-        return text + "."
-
-    @staticmethod
-    def kgd_discussion(variants: list[tuple[str, dict]]) -> list[str]:
-        """Generated reading of the KGD runs: every statement follows from the numbers."""
-        out = []
-
-        def num(x) -> float | None:
-            return float(x) if x is not None and math.isfinite(float(x)) else None
-
-        for _, v in variants:
-            name = "As published" if v.get("volume_change") == "no" else "With the pore-volume term"
-            n, rm, rk = num(v.get("exponent")), num(v.get("ratio_m")), num(v.get("ratio_k"))
-            fr = num(v.get("opening_fraction"))
-            parts = []
-            if n is not None:
-                close = abs(n - 2 / 3) <= KGD_EXPONENT_TOLERANCE
-                parts.append(
-                    f"the fitted exponent is {n:.2f}, "
-                    + ("close to" if close else "not")
-                    + f" the KGD 2/3 (within {KGD_EXPONENT_TOLERANCE})"
-                )
-            else:
-                parts.append("no exponent could be fitted (fewer than three growing samples)")
-            if rm is not None and rk is not None:
-                if rk >= 1 and rm <= 1:
-                    where = "between the K- and M-vertex curves, where the KGD solution lies"
-                elif rm > 1:
-                    where = f"{rm:.2g} times the M-vertex length, above both vertex curves"
-                else:
-                    where = f"{rk:.2g} times the K-vertex length, below both vertex curves"
-                parts.append(f"the final half-length is {where}")
-            if fr is not None:
-                if fr > 1:
-                    parts.append(
-                        f"the pores opened by {fr:.3g} times the injected volume, so fluid "
-                        "volume was created as they opened"
-                    )
-                else:
-                    parts.append(
-                        f"the pore-area increase is {fr:.3g} of the injected volume (the rest is "
-                        "stored by compressing the fluid, in the fracture and in the intact "
-                        "pores it leaks into)"
-                    )
-            out.append(f"{name}: " + "; ".join(parts) + ".")
-        if len(variants) == 2:
-            a, b = variants[0][1], variants[1][1]
-            na, nb = num(a.get("exponent")), num(b.get("exponent"))
-            if na is not None and nb is not None:
-                closer = "closer to" if abs(nb - 2 / 3) < abs(na - 2 / 3) else "not closer to"
-                out.append(
-                    f"Adding the pore-volume term changes the exponent from {na:.2f} to {nb:.2f}, "
-                    f"{closer} 2/3."
-                )
-            pa, pb = num(a.get("breakdown_pressure")), num(b.get("breakdown_pressure"))
-            pl = lefm_breakdown(a)
-            if pa is not None and pb is not None:
-                out.append(
-                    f"Breakdown pressure {pa / MPa:.3g} MPa as published, {pb / MPa:.3g} MPa with "
-                    "the term"
-                    + (
-                        f", against {pl / MPa:.3g} MPa for a straight crack of the flaw's length "
-                        "in linear elastic fracture mechanics (confinement + K_IC / (pi a)^(1/2))."
-                        if pl is not None
-                        else "."
-                    )
-                )
-            la, lb = num(a.get("ratio_m")), num(b.get("ratio_m"))
-            if la is not None and lb is not None:
-                out.append(
-                    f"At the end, l / l_M is {la:.3g} as published and {lb:.3g} with the term."
-                )
-        out.append(
-            "Not isolated by these runs, and so not claimed as causes: the half-length counts "
-            "broken bonds, which can run ahead of the fluid; the crack apertures come from the "
-            "crack-aperture law of Table 2 (a_c0, m), which the paper determined against this "
-            "benchmark (Sect. 3.2) and which we kept unchanged; the full domain has a flaw at "
-            "the centre instead of the paper's half model; densities are scaled."
-        )
-        return [" ".join(out)]
 
     def timings(self) -> None:
         self.section("Timings and commands")
@@ -1654,8 +1300,6 @@ class Report:
             "scb": "scb",
             "permeability": "ucs",
         }.get(test)
-        if test == "kgd":
-            kind = v.get("specimen") or "kgd"
         return _g(sp, kind, "particles")
 
     def write(self) -> Path:
@@ -1672,11 +1316,7 @@ class Report:
         self.calibration()
         self.open_points()
         self.permeability(figs)
-        if "kgd" in (self.r.get("stages_selected") or ["kgd"]):
-            self.kgd(figs)
-        else:
-            self.section("KGD hydraulic fracture")
-            self.add("*(stage skipped in this run: `--skip kgd`)*", "")
+        self.hydraulic_fracture()
         self.timings()
         errs = self.r.get("figure_errors")
         if errs:

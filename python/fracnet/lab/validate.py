@@ -1,6 +1,7 @@
 """``make validate``: the virtual laboratory on specimen ensembles, the time-step and
-quasi-static checks, permeability, KGD, and the generated report ``docs/validation.md``
-(docs/lab.md).
+quasi-static checks, permeability, and the generated report ``docs/validation.md``
+(docs/lab.md).  Hydraulic fracture (KGD, Sneddon, toughness, breakdown) is validated by
+``make validate-hydraulics`` (:mod:`fracnet.hydrofrac`, ``docs/hydraulics.md``).
 
 ::
 
@@ -30,8 +31,6 @@ for ``--only`` / ``--skip``):
     bonds unbreakable, both readings of the smooth-joint stiffness factors;
 ``permeability``
     Eq. 25 and Darcy through ``fix pore/network`` on every UCS specimen;
-``kgd``
-    the KGD injection runs (:func:`kgd_stage`; the hydraulics work replaces them);
 
 then the report, figures and ``validation.json``.  ``lab``, ``convergence``, ``quasistatic``
 and ``elastic`` share one pool of ``--jobs`` runs at a time (``--np`` ranks each; jobs x np
@@ -57,19 +56,10 @@ import traceback
 from pathlib import Path
 
 from fracnet.lab import TEMPLATE_DIR
-from fracnet.lab.plan import (
-    KGD_CONFINEMENT,
-    KGD_FLUID_EVERY,
-    KGD_LINK_RADII,
-    KGD_VARIANTS,
-    LAB_TESTS,
-    POOLED,
-    STAGES,
-)
+from fracnet.lab.plan import LAB_TESTS, POOLED, STAGES
 from fracnet.lab.timestep import DT_FRACTION
-from fracnet.lammps_log import first_error, read_log
+from fracnet.lammps_log import read_log
 from fracnet.materials import CALIBRATED, CALIBRATED_SHEAR, DEFAULT_MATERIAL, load_material
-from fracnet.paper import K_IC, TARGETS
 from fracnet.repo import REPO_ROOT, git_commit
 
 
@@ -83,15 +73,7 @@ class Plan:
     platens: dict  # test -> speed of each platen / grip / roller (m/s)
     dt_fraction: float
     perm_steps: int
-    kgd_tinject: float
-    kgd_edge: float
-    kgd_density_scale: float
-    kgd_dt: float
     dt_check: bool
-    mass_check: bool
-    kgd_vc_tinject: float = 0.1  # injection time of the volume_change runs (every step: costly)
-    kgd_probe_specimen: str = "kgd"  # where the unstable (probe) KGD run is tried
-    kgd_specimens: dict = dataclasses.field(default_factory=dict)
 
     def with_seeds(self, n: int) -> Plan:
         if n < 1:
@@ -106,19 +88,11 @@ FULL = Plan(
         "brazilian": "brazilian_specimen.toml",
         "scb": "scb_specimen.toml",
     },
-    kgd_specimens={"kgd": "kgd_specimen.toml", "kgd_small": "quick/kgd_specimen.toml"},
     seeds=(0, 1, 2, 3, 4),
     platens={"ucs": 0.05, "tension": 0.01, "brazilian": 0.02, "scb": 0.01},
     dt_fraction=DT_FRACTION,
     perm_steps=16000,
-    kgd_tinject=0.3,
-    kgd_vc_tinject=0.3,
-    kgd_probe_specimen="kgd_small",
-    kgd_edge=0.02,
-    kgd_density_scale=100.0,
-    kgd_dt=1.0e-6,
     dt_check=True,
-    mass_check=True,
 )
 QUICK = Plan(
     name="quick",
@@ -127,18 +101,11 @@ QUICK = Plan(
         "brazilian": "quick/brazilian_specimen.toml",
         "scb": "quick/scb_specimen.toml",
     },
-    kgd_specimens={"kgd": "quick/kgd_specimen.toml"},
     seeds=(0, 1),
     platens={"ucs": 0.1, "tension": 0.02, "brazilian": 0.04, "scb": 0.02},
     dt_fraction=DT_FRACTION,
     perm_steps=4000,
-    kgd_tinject=0.1,
-    kgd_vc_tinject=0.1,
-    kgd_edge=0.01,
-    kgd_density_scale=100.0,
-    kgd_dt=1.0e-6,
     dt_check=True,
-    mass_check=False,
 )
 
 
@@ -169,7 +136,6 @@ class Validation:
             "jobs": jobs,
         }
         self.failures: list[str] = []
-        self.specimens: dict[str, Path] = {}  # single specimens (KGD stage)
         self.ensembles: dict[str, list[dict]] = {}  # kind -> per-seed summaries
         self.table2 = load_material(DEFAULT_MATERIAL)
         self.calibrated = load_material(CALIBRATED)
@@ -272,9 +238,6 @@ class Validation:
             self.ensembles[kind] = per
             info[kind] = _ensemble_info(p.specimens[parent] + f" (cut: fracnet lab {cut})", per)
         self.results["specimens"] = info
-        for u in self.ensembles["ucs"]:
-            if u["seed"] == p.seeds[0]:
-                self.specimens["ucs"] = Path(u["directory"])
         self.results["settings"] = {t: dataclasses.asdict(self.settings(t)) for t in LAB_TESTS}
 
     def timestep(self) -> None:
@@ -462,148 +425,6 @@ class Validation:
             "flow_time": per[0]["flow_time"] if per else None,
         }
 
-    def _kgd_run(
-        self,
-        key: str,
-        spec_key: str,
-        density_scale: float,
-        dt: float,
-        tinject: float,
-        edge: float,
-        volume_change: str = "no",
-        expansion: float | None = None,
-        probe: bool = False,
-    ) -> None:
-        from fracnet.lab.flow import HISTORY, analyse_kgd, probe_history
-        from fracnet.lab.runner import run_deck
-
-        spec = self.specimens[spec_key]
-        par = json.loads((spec / "specimen.json").read_text())
-        flaw = par["flaws"][0]
-        mat = self.calibrated
-        Q0 = 4.0e-6
-        fluid_every = KGD_FLUID_EVERY[volume_change]
-        # the two fluid models of fix pore/network: Eq. 12 as published, or the mass-conserving
-        # one (fluid volume per pore, cavitation, implicit pressure)
-        fluidx = "model paper" if volume_change == "no" else "model mass scheme implicit"
-        if expansion is not None:
-            fluidx += f" expansion {expansion:g}"
-        info = {
-            "volume_change": volume_change,
-            "fluid_every": fluid_every,
-            "expansion": expansion if expansion is not None else mat.hydraulic.expansion,
-            "bulk_modulus": mat.hydraulic.bulk_modulus,
-            "tinject": tinject,
-            "specimen": spec_key,
-        }
-        t0 = time.perf_counter()
-        try:
-            run = run_deck(
-                "kgd",
-                spec,
-                self.out / "runs" / key,
-                mat,
-                {
-                    "Q": Q0,
-                    "dt": dt,
-                    "tinject": tinject,
-                    "edge": edge,
-                    "consol": int(round(5.0e-3 / dt)),
-                    "chunk": int(round(2.0e-3 / dt)),
-                    "every": int(round(5.0e-4 / dt)),
-                    "confine": KGD_CONFINEMENT,
-                    "fevery": fluid_every,
-                    "fluidx": fluidx,
-                },
-                nprocs=self.nprocs,
-                density_scale=density_scale,
-            )
-        except RuntimeError as exc:
-            if not probe:
-                raise
-            directory = self.out / "runs" / key
-            self._record(
-                key,
-                "kgd",
-                directory,
-                time.perf_counter() - t0,
-                self.nprocs,
-                {**info, "failed": True},
-            )
-            d = probe_history(directory / HISTORY)
-            d.update(info, error=lammps_error_text(str(exc)))
-            self.results.setdefault("kgd_probe", {})[key] = d
-            self.log(f"   {key}: stopped as expected: {d['error']}")
-            return
-        self._record_run(key, run, {"material": mat.name, "density_scale": density_scale, **info})
-        if probe:
-            d = probe_history(run.directory / HISTORY)
-            d.update(info, error=None)
-            self.results.setdefault("kgd_probe", {})[key] = d
-            self.log(f"   {key}: ran to {d['t_reached']:.4g} s without an error")
-            return
-        # the closed forms get the intact (tangent) moduli of the calibrated ensemble
-        mod = self.results.get("moduli", {}).get("calibrated", {})
-        E, nu = mod.get("E_intact") or TARGETS["E"][0], mod.get("nu_intact") or TARGETS["nu"][0]
-        r = analyse_kgd(
-            run.directory,
-            flaw["centre"],
-            flaw["length"],
-            flaw["angle"],
-            E,
-            nu,
-            mat.hydraulic.viscosity,
-            Q0,
-            K_IC,
-            link_length=KGD_LINK_RADII * par["particles"]["radius_mean"],
-        )
-        d = r.to_dict()
-        d.update({"E": E, "nu": nu, "Q0": Q0, "K_IC": K_IC, "mu": mat.hydraulic.viscosity})
-        d.update(info)
-        d.update(
-            {
-                "density_scale": density_scale,
-                "dt": dt,
-                "link_radii": KGD_LINK_RADII,
-                "flaw_length": flaw["length"],
-                "confinement": KGD_CONFINEMENT,
-                "wall_time": run.wall_time,
-            }
-        )
-        self.results.setdefault("kgd", {})[key] = d
-        self.log(
-            f"   {key}: l_end {r.l_end:.4f} m at {r.t_end:.4f} s, exponent {r.exponent:.2f}, "
-            f"l/l_M {r.ratio_m:.2f}, l/l_K {r.ratio_k:.2f}, opening/injected "
-            f"{r.opening_fraction:.3g} ({run.wall_time:.0f} s)"
-        )
-
-    def kgd(self) -> None:
-        p = self.plan
-        for v in KGD_VARIANTS:
-            tinject = p.kgd_tinject if v.volume_change == "no" else p.kgd_vc_tinject
-            if v.probe:
-                before = self.results.get("kgd", {})
-                t_break = [
-                    r["breakdown_time"] for r in before.values() if r.get("volume_change") == "yes"
-                ]
-                if t_break and t_break[-1]:
-                    tinject = min(tinject, v.probe_factor * t_break[-1])
-            self._kgd_run(
-                v.key,
-                p.kgd_probe_specimen if v.probe else "kgd",
-                p.kgd_density_scale,
-                p.kgd_dt,
-                tinject,
-                p.kgd_edge,
-                v.volume_change,
-                v.expansion,
-                v.probe,
-            )
-
-    def kgd_mass_check(self) -> None:
-        for ds, dt in ((1.0, 1.0e-7), (100.0, 1.0e-6)):
-            self._kgd_run(f"kgd_small_mass{ds:g}", "kgd_small", ds, dt, 0.1, 0.01)
-
     # ------------------------------------------------------------------ all
     def run(self) -> None:
         if "specimens" not in self.stages:
@@ -624,40 +445,6 @@ class Validation:
                     }
         if "permeability" in self.stages:
             self.stage("permeability", self.permeability)
-        if "kgd" in self.stages:
-            self.stage("kgd", lambda: kgd_stage(self))
-
-
-def kgd_stage(v: Validation) -> None:
-    """The KGD stage: its specimens, the injection runs of :data:`KGD_VARIANTS` and, in full
-    mode, the mass-scaling pair.  One callable so that the hydraulics work can replace it."""
-    from fracnet.specimen.build import generate, write_specimen
-    from fracnet.specimen.params import load_params
-
-    info = v.results.setdefault("specimens", {})
-    for key, preset in v.plan.kgd_specimens.items():
-        path = TEMPLATE_DIR / preset
-        t0 = time.perf_counter()
-        spec = generate(load_params(path))
-        d = v.out / "specimens" / key
-        write_specimen(spec, d, plots=False)
-        s = spec.summary
-        info[key] = {
-            "preset": str(path.relative_to(REPO_ROOT)),
-            "width": spec.params.width,
-            "height": spec.params.height,
-            "particles": s["particles"]["count"],
-            "porosity": s["particles"]["porosity"],
-            "bonds": s["bonds"]["bonds"],
-            "grain_boundary_bonds": s["bonds"]["by_type"]["5"],
-            "flaws": len(spec.params.flaws),
-            "radius_mean": s["particles"]["radius_mean"],
-            "wall_time": time.perf_counter() - t0,
-        }
-        v.specimens[key] = d
-    v.kgd()
-    if v.plan.mass_check and "kgd_small" in v.specimens:
-        v.kgd_mass_check()
 
 
 def _ensemble_info(preset: str, per: list[dict]) -> dict:
@@ -705,13 +492,6 @@ def _moduli(ens: dict) -> dict:
         "closed forms; E, nu: secant to half the peak (the paper's, damage included)."
     )
     return out
-
-
-def lammps_error_text(message: str) -> str:
-    """The ``ERROR: ...`` part of a failed run's message (without the source location)."""
-    text = first_error(message) or (message.splitlines() or [""])[0]
-    text = text[max(text.find("ERROR"), 0) :]
-    return text.split(" (/")[0].split(" (src/")[0].strip()[:300]
 
 
 def machine() -> dict:
