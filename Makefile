@@ -98,7 +98,8 @@ bench: install
 # The virtual laboratory on specimen ensembles, time-step and quasi-static checks and
 # permeability; writes docs/validation.md and docs/img/validation/ (docs/lab.md).
 # QUICK=1: small specimens, few seeds, fast rates (minutes).  $(NP) runs at a time, one MPI
-# rank each; VALIDATE_ARGS="--skip elastic" or "--only lab" and so on for a subset.
+# rank each; VALIDATE_ARGS="--skip elastic" or "--only lab" and so on for a subset,
+# VALIDATE_ARGS="--report-only" re-renders the report from validate_out/ (runs nothing).
 validate: install
 	$(PY) -m fracnet.lab.validate $(if $(filter 1 yes true,$(QUICK)),--quick) --np 1 --jobs $(NP) $(VALIDATE_ARGS) --out validate_out
 

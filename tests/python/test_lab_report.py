@@ -104,3 +104,97 @@ def test_validate_stage_selection():
         select_stages(only=["triaxial"])
     with pytest.raises(ValueError, match="cannot be skipped"):
         select_stages(skip=["specimens"])
+
+
+def _saved_run(out, recorded_out="validate_out"):
+    """A finished run's OUT as an older version wrote it: paths recorded under
+    ``recorded_out`` (relative, as ``make validate`` records them), a KGD entry of the removed
+    stage, ``--skip kgd`` in the command line, and the specimen figure on disk under ``out``."""
+    import json
+
+    spec = out / "specimens" / "ucs" / "s0"
+    spec.mkdir(parents=True)
+    (spec / "minerals.png").write_bytes(b"\x89PNG fake")
+    results = {
+        "machine": {"cores": 2, "cpu": "test", "date": "today", "commit": "abc"},
+        "plan": {"name": "quick", "seeds": [0], "platens": {"ucs": 0.1}, "dt_fraction": 0.25},
+        "stages": {"specimens": {"status": "ok", "wall_time": 1.0}},
+        "stages_selected": ["specimens", "permeability"],
+        "runs": {},
+        "failures": [],
+        "wall_time": 1.0,
+        "command": "make validate QUICK=1",
+        "argv": f"python -m fracnet.lab.validate --quick --skip kgd --out {recorded_out}",
+        "specimens": {
+            "ucs": {
+                "preset": "inputs/lab/quick/ucs_specimen.toml",
+                "seeds": [0],
+                "per_seed": [{"seed": 0, "directory": f"{recorded_out}/specimens/ucs/s0"}],
+                "particles": 500.0,
+            },
+            "kgd": {"preset": "inputs/lab/quick/kgd_specimen.toml", "particles": 1513.0},
+        },
+        "kgd": {"kgd": {"volume_change": "no", "exponent": 4.2}},
+        "kgd_probe": {"kgd_vc_m": {"error": None}},
+    }
+    (out / "validation.json").write_text(json.dumps(results))
+    return results
+
+
+def test_report_only_renders_a_moved_output_without_running_or_deleting_it(tmp_path):
+    from fracnet.lab.validate import main
+
+    out = tmp_path / "copied_out"
+    _saved_run(out)
+    before = {p: p.stat().st_mtime_ns for p in out.rglob("*")}
+    report, img = tmp_path / "docs" / "validation.md", tmp_path / "docs" / "img"
+    args = ["--report-only", "--out", str(out), "--report", str(report), "--img", str(img)]
+    assert main(args) == 0
+    assert {p: p.stat().st_mtime_ns for p in out.rglob("*")} == before  # OUT untouched
+    text = report.read_text()
+    # the specimen figure was found under the new OUT (the recorded path was rebased)
+    assert (img / "specimen_ucs.png").read_bytes() == b"\x89PNG fake"
+    assert "![UCS specimen, seed 0 (Fig. 11): grains by mineral](img/specimen_ucs.png)" in text
+    # the KGD entries of the removed stage are ignored; the section points to the campaign
+    assert "| kgd |" not in text and "1513" not in text
+    assert "## 12. Hydraulic fracture" in text and "`make validate-hydraulics`" in text
+    assert "[docs/hydraulics.md](hydraulics.md)" in text
+    assert "--skip kgd --out validate_out" in text  # the recorded command, as it was
+
+
+def test_report_only_needs_a_saved_run_and_no_run_options(tmp_path, capsys):
+    from fracnet.lab.validate import main
+
+    with pytest.raises(SystemExit) as e:
+        main(["--report-only", "--out", str(tmp_path / "nothing")])
+    assert e.value.code == 2
+    assert "validation.json does not exist" in capsys.readouterr().err
+    _saved_run(tmp_path / "out")
+    with pytest.raises(SystemExit) as e:
+        main(["--report-only", "--quick", "--only", "lab", "--out", str(tmp_path / "out")])
+    assert e.value.code == 2
+    assert "--quick, --only would not apply" in capsys.readouterr().err
+    assert (tmp_path / "out" / "validation.json").is_file()
+
+
+def test_recorded_paths_are_rebased_onto_the_new_output():
+    from pathlib import Path
+
+    from fracnet.lab.validate import rebase_paths, recorded_out
+
+    assert recorded_out({"out": "/a/b"}) == "/a/b"
+    assert recorded_out({"argv": "python -m fracnet.lab.validate --quick --out /x/o"}) == "/x/o"
+    assert recorded_out({"argv": "python -m fracnet.lab.validate --out=o2"}) == "o2"
+    assert recorded_out({"argv": "python -m fracnet.lab.validate --quick"}) == "validate_out"
+    results = {
+        "runs": {"a": {"directory": "validate_out/runs/a", "command": "lmp -var data "
+                       "validate_out/specimens/s0/specimen.data", "steps": 3}},
+        "per_seed": [{"directory": "validate_out/specimens/s0", "parent": "validate_outer/x"}],
+        "status": "ok",
+    }  # fmt: skip
+    moved = rebase_paths(results, Path("validate_out"), Path("/new/place"))
+    assert moved["runs"]["a"]["directory"] == "/new/place/runs/a"
+    assert moved["per_seed"][0]["directory"] == "/new/place/specimens/s0"
+    assert moved["per_seed"][0]["parent"] == "validate_outer/x"  # another directory
+    assert moved["runs"]["a"]["command"] == results["runs"]["a"]["command"]  # not a path
+    assert moved["runs"]["a"]["steps"] == 3 and moved["status"] == "ok"

@@ -8,6 +8,7 @@ quasi-static checks, permeability, and the generated report ``docs/validation.md
     python -m fracnet.lab.validate [--quick] [--np 1] [--jobs 2] [--seeds 5]
                                    [--only STAGE ...] [--skip STAGE ...] [--out validate_out]
                                    [--report docs/validation.md] [--img docs/img/validation]
+    python -m fracnet.lab.validate --report-only [--out validate_out] [--report ...] [--img ...]
 
 Stages (each timed; a failing stage is reported and makes the exit status non-zero; names
 for ``--only`` / ``--skip``):
@@ -35,6 +36,10 @@ for ``--only`` / ``--skip``):
 then the report, figures and ``validation.json``.  ``lab``, ``convergence``, ``quasistatic``
 and ``elastic`` share one pool of ``--jobs`` runs at a time (``--np`` ranks each; jobs x np
 should be the cores), which prints every finished run with the elapsed and remaining time.
+
+``--report-only`` runs nothing: it re-renders the report and its figures from
+``OUT/validation.json`` and the run files under ``OUT`` (also after ``OUT`` was moved or
+copied: the recorded paths are rebased onto it).
 
 Every number of the report comes from this run (or, for the calibration search, from the
 record ``lac_du_bonnet_calibrated.json`` written by ``fracnet calibrate``).
@@ -540,6 +545,55 @@ def select_stages(only=None, skip=()) -> tuple[str, ...]:
     )
 
 
+def recorded_out(results: dict) -> str:
+    """The ``--out`` of the run that wrote ``results``: recorded, or (older files) read from
+    its command line, else the default."""
+    if results.get("out"):
+        return str(results["out"])
+    out = "validate_out"
+    words = str(results.get("argv", "")).split()
+    for k, word in enumerate(words):
+        if word == "--out" and k + 1 < len(words):
+            out = words[k + 1]
+        elif word.startswith("--out="):
+            out = word.split("=", 1)[1]
+    return out
+
+
+def rebase_paths(value, old: Path, new: Path):
+    """``value`` (the results, recursively) with every string that is a path inside ``old``
+    moved inside ``new``; other strings (command lines among them) unchanged."""
+    if isinstance(value, dict):
+        return {k: rebase_paths(v, old, new) for k, v in value.items()}
+    if isinstance(value, list):
+        return [rebase_paths(v, old, new) for v in value]
+    if isinstance(value, str) and value:
+        parts = Path(value).parts
+        if parts[: len(old.parts)] == old.parts:
+            return str(new.joinpath(*parts[len(old.parts) :]))
+    return value
+
+
+def report_only(out: Path, report: Path, img: Path, error=None) -> int:
+    """Re-render ``report`` and the figures in ``img`` from ``out/validation.json`` and the
+    run files under ``out``; nothing is run and nothing under ``out`` is changed."""
+    from fracnet.lab.report import write_report
+
+    path = out / "validation.json"
+    if not path.is_file():
+        message = f"--report-only: {path} does not exist (run the validation first)"
+        if error is not None:
+            error(message)
+        raise ValueError(message)
+    results = json.loads(path.read_text())
+    old = Path(recorded_out(results))
+    if old != out:
+        results = rebase_paths(results, old, out)
+    write_report(results, report, img, out)
+    print(f"validation report re-rendered from {path}: {report}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m fracnet.lab.validate",
@@ -566,9 +620,28 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=Path("validate_out"))
     parser.add_argument("--report", type=Path, default=REPO_ROOT / "docs" / "validation.md")
     parser.add_argument("--img", type=Path, default=REPO_ROOT / "docs" / "img" / "validation")
+    parser.add_argument(
+        "--report-only",
+        action="store_true",
+        help="run nothing: re-render the report from OUT/validation.json and the runs under OUT",
+    )
     args = parser.parse_args(argv)
     from fracnet.lab.report import write_report
 
+    if args.report_only:
+        given = [
+            name
+            for name, is_set in (
+                ("--quick", args.quick),
+                ("--seeds", args.seeds is not None),
+                ("--only", args.only is not None),
+                ("--skip", bool(args.skip)),
+            )
+            if is_set
+        ]
+        if given:
+            parser.error(f"--report-only runs nothing: {', '.join(given)} would not apply")
+        return report_only(args.out, args.report, args.img, parser.error)
     if args.np < 1:
         raise ValueError(f"--np: must be >= 1, got {args.np}")
     jobs = args.jobs or max(1, (os.cpu_count() or 1) // args.np)
@@ -586,6 +659,7 @@ def main(argv: list[str] | None = None) -> int:
     v.results["machine"] = machine()
     v.results["command"] = "make validate" + (" QUICK=1" if args.quick else "")
     v.results["argv"] = " ".join(["python -m fracnet.lab.validate", *(argv or sys.argv[1:])])
+    v.results["out"] = str(args.out)  # what --report-only rebases the run paths from
     print(
         f"validation ({plan.name}): stages {', '.join(stages)}; {len(plan.seeds)} specimens per "
         f"ensemble; {jobs} run(s) at a time x {args.np} rank(s)"
