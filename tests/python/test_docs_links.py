@@ -32,7 +32,7 @@ DOC_PATH = re.compile(r"(?<![\w/.-])(docs/[\w.-]+\.md|[A-Z][A-Z_-]*\.md)\b")
 #: do not match: braces are not path characters)
 REPO_PATH = re.compile(
     r"(?<![\w/.$-])((?:docs|tests|python|src_fix|inputs|bench|postprocess)/[\w./-]*"
-    r"\.(?:py|md|cpp|h|in|toml|json))\b"
+    r"\.(?:py|md|cpp|h|in|toml|json|tmpl))\b"
 )
 #: pages outside the repository, named as such in docs/architecture.md ("External references")
 EXTERNAL = {"DESIGN.md"}
