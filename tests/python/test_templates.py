@@ -120,3 +120,41 @@ def test_the_report_renders_every_block_with_every_placeholder_filled(tmp_path, 
     assert "**calibrated** (`inputs/materials/lac_du_bonnet_calibrated.toml`)" in everything
     assert "| `smooth_joint.cohesion` | 1.65e+08 | 4.2e+08 | 2.545 |" in everything
     assert "\n\n\n" not in everything and "\n\n\n" not in without
+
+
+def test_the_hydraulics_report_renders_every_block_with_every_placeholder_filled(
+    tmp_path, monkeypatch
+):
+    from fracnet.hydrofrac import report
+
+    used: set[str] = set()
+    real = report.render
+
+    def spy(name, block, values=None, **kw):
+        used.add(block)
+        return real(name, block, values, **kw)
+
+    monkeypatch.setattr(report, "render", spy)
+    monkeypatch.setattr(report, "_commit", lambda: "abc")
+    # the figures are the campaign's arrays (left out of the fixture): say each was drawn
+    names = ("coupling", "sneddon", "toughness", "kgd", "viscous")
+    monkeypatch.setattr(report, "figures", lambda results, img: {k: f"{k}.png" for k in names})
+    results = json.loads((DATA / "hydraulics_full.json").read_text())
+    # and a campaign whose slit profile had no points and without a resistance curve
+    other = copy.deepcopy(results)
+    other["sneddon"]["profile_misfit"]["points"] = 0
+    other["summary"]["resistance"].pop("K0")
+    texts = []
+    for name, r in (("full", results), ("other", other)):
+        (tmp_path / name).mkdir()
+        texts.append(report.write_report(r, tmp_path / name).read_text())
+    assert used == set(blocks("hydraulics")), "blocks never rendered"
+    full, without = texts
+    for text in texts:
+        assert "$" not in text and "\n\n\n" not in text
+    assert "| commit (report) | `abc` |" in full
+    assert "![kgd](img/hydraulics/kgd.png)" in full
+    assert "Largest deviation of a slit's mean K" in full
+    assert "\nResistance curve K_R = " in full and "Resistance curve" not in without
+    assert "| shape of the opening over the slit | n/a |" in without
+    assert "## g. A viscosity-dominated case" in full
