@@ -58,7 +58,9 @@ import shutil
 import sys
 import time
 import traceback
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from fracnet.lab import TEMPLATE_DIR
 from fracnet.lab.plan import LAB_TESTS, POOLED, STAGES
@@ -560,7 +562,7 @@ def recorded_out(results: dict) -> str:
     return out
 
 
-def rebase_paths(value, old: Path, new: Path):
+def rebase_paths(value: Any, old: Path, new: Path) -> Any:
     """``value`` (the results, recursively) with every string that is a path inside ``old``
     moved inside ``new``; other strings (command lines among them) unchanged."""
     if isinstance(value, dict):
@@ -574,7 +576,9 @@ def rebase_paths(value, old: Path, new: Path):
     return value
 
 
-def report_only(out: Path, report: Path, img: Path, error=None) -> int:
+def report_only(
+    out: Path, report: Path, img: Path, error: Callable[[str], Any] | None = None
+) -> int:
     """Re-render ``report`` and the figures in ``img`` from ``out/validation.json`` and the
     run files under ``out``; nothing is run and nothing under ``out`` is changed."""
     from fracnet.lab.report import write_report
@@ -587,7 +591,7 @@ def report_only(out: Path, report: Path, img: Path, error=None) -> int:
         raise ValueError(message)
     results = json.loads(path.read_text())
     old = Path(recorded_out(results))
-    if old != out:
+    if old.parts and old != out:  # (an --out of "." has no prefix to recognise paths by)
         results = rebase_paths(results, old, out)
     write_report(results, report, img, out)
     print(f"validation report re-rendered from {path}: {report}")
