@@ -2,9 +2,13 @@
 
 Every number comes from the results dictionary of the run (``validation.json``), from the
 run directories it names, from the material files, or from the calibration records
-``inputs/materials/*_calibrated.json``. The prose around them is fixed text; statements
-that depend on a result (a band met or not, a check passed or not) are computed, by the
-verdict functions of this module (tested in ``tests/python/test_lab_flow.py``).
+``inputs/materials/*_calibrated.json``.  The words around them are the template
+``python/fracnet/templates/validation.md.tmpl`` (:mod:`fracnet.templates`): each section
+method here computes its formatted values, table rows and verdicts and renders the
+section's blocks; statements that depend on a result (a band met or not, a check passed
+or not) are computed by the verdict functions of this module (tested in
+``tests/python/test_lab_report.py``).  Tables with a column per material are laid out here,
+their row labels beside the quantities they show.
 """
 
 from __future__ import annotations
@@ -18,11 +22,14 @@ import numpy as np
 
 from fracnet.paper import DERIVED, DIRECT_OVER_BRAZILIAN, PAPER_PFC, TARGETS
 from fracnet.repo import INPUTS
+from fracnet.templates import render
+
+#: The template of the report (python/fracnet/templates/validation.md.tmpl).
+TEMPLATE = "validation"
 
 MPa, GPa = 1e6, 1e9
 RATIO_TOLERANCE = 0.10  # "near 21.5": within 10 %
 QUASI_STATIC_TOLERANCE = 0.02  # halving the loading rate changes the peak by less
-KGD_EXPONENT_TOLERANCE = 0.15  # a fitted KGD exponent this close to 2/3 counts as 2/3
 #: The paper's Fig. 12 mechanism, our reading of its caption and text: inter-grain tensile
 #: cracks are most of the cracks, intra-grain tensile cracks "a small number", and
 #: inter-grain shear cracks present (red lines): at least this fraction of the cracks at the
@@ -156,26 +163,6 @@ def mechanism_verdict(census: dict | None) -> tuple[bool | None, str]:
     return ok, text
 
 
-def lefm_breakdown(k: dict) -> float | None:
-    """Pressure that makes a straight crack of the flaw's length grow under the confinement:
-    sigma_conf + K_IC / (pi a)^(1/2), a = flaw half-length (Griffith, uniform pressure)."""
-    try:
-        a = 0.5 * float(k["flaw_length"])
-        return float(k["confinement"]) + float(k["K_IC"]) / math.sqrt(math.pi * a)
-    except (KeyError, TypeError, ValueError):
-        return None
-
-
-def apparent_toughness(k: dict) -> float | None:
-    """K = (p_break - sigma_conf) (pi a)^(1/2): the toughness the breakdown pressure implies
-    for a straight crack of the flaw's length (the inverse of :func:`lefm_breakdown`)."""
-    try:
-        a = 0.5 * float(k["flaw_length"])
-        return (float(k["breakdown_pressure"]) - float(k["confinement"])) * math.sqrt(math.pi * a)
-    except (KeyError, TypeError, ValueError):
-        return None
-
-
 def _rel(img: Path, report: Path) -> str:
     try:
         return str(img.resolve().relative_to(report.resolve().parent))
@@ -202,9 +189,18 @@ class Report:
     def add(self, *lines: str) -> None:
         self.lines.extend(lines)
 
-    def section(self, title: str) -> None:
+    def text(self, block: str, **values: str) -> str:
+        """Block ``block`` of the report's template, filled with ``values``."""
+        return render(TEMPLATE, block, values)
+
+    def block(self, block: str, **values: str) -> None:
+        """Add a block of the template, then a blank line."""
+        self.add(self.text(block, **values), "")
+
+    def section(self, block: str, **values: str) -> None:
+        """Add the block that opens the next section (its ``${n}`` is the section number)."""
         self.section_no += 1
-        self.add(f"## {self.section_no}. {title}", "")
+        self.block(block, n=str(self.section_no), **values)
 
     def table(self, header: list[str], rows: list[list[str]]) -> None:
         self.add("| " + " | ".join(header) + " |", "|" + "---|" * len(header))
@@ -212,12 +208,15 @@ class Report:
             self.add("| " + " | ".join(str(c) for c in row) + " |")
         self.add("")
 
-    def figure(self, path: Path | None, caption: str) -> None:
+    def figure(self, path: Path | None, caption: str, **values: str) -> None:
+        """The figure at ``path`` with the caption of template block ``caption``, or the note
+        that it was not produced."""
+        text = self.text(caption, **values)
         if path is None or not Path(path).is_file():
-            self.add(f"*(figure not produced: {caption})*", "")
+            self.block("figure_missing", caption=text)
             return
         self.figures.append(Path(path))
-        self.add(f"![{caption}]({_rel(Path(path), self.report)})", "", f"*{caption}*", "")
+        self.block("figure", caption=text, path=_rel(Path(path), self.report))
 
     def ens(self, tag: str) -> dict:
         return _g(self.r, "ensembles", tag) or {}
@@ -239,10 +238,6 @@ class Report:
 
     def tags(self) -> list[str]:
         return [t for t in ("table2", "calibrated", "shear") if self.ens(t)]
-
-    def lab(self, key: str) -> dict | None:
-        """A single run's result (KGD section compatibility)."""
-        return _g(self.r, "runs", key, "result")
 
     # -------------------------------------------------------------- figures
     def make_figures(self) -> dict[str, Path | None]:
@@ -327,170 +322,43 @@ class Report:
                 )
 
             attempt("permeability", flow_fig)
-        self._kgd_figures(figs, attempt)
         return figs
-
-    def kgd_variants(self) -> list[tuple[str, dict]]:
-        """The KGD runs of the injection specimen, Eq. 12 as published first."""
-        from fracnet.lab.plan import KGD_VARIANTS
-
-        out = []
-        for v in KGD_VARIANTS:
-            k = _g(self.r, "kgd", v.key)
-            if k and not v.probe:
-                out.append((v.key, k))
-        return out
-
-    @staticmethod
-    def kgd_label(k: dict) -> str:
-        vc = k.get("volume_change", "no")
-        name = "Eq. 12 as published" if vc == "no" else "with the pore-volume change"
-        return (
-            f"{name} (volume_change {vc}, every {k.get('fluid_every')}, m = {k.get('expansion')})"
-        )
-
-    def _kgd_figures(self, figs: dict, attempt) -> None:
-        from fracnet.lab import plots
-        from fracnet.lab.results import read_cracks, read_curve
-
-        variants = [(key, k, self.run_dir(key)) for key, k in self.kgd_variants()]
-        variants = [(key, k, d) for key, k, d in variants if d is not None]
-        if not variants:
-            return
-        first = variants[0][1]
-
-        def kgd_fig():
-            from fracnet.analysis.kgd import PowerLaw
-
-            series = []
-            for _, k, _ in variants:
-                fit = None
-                if k.get("exponent") is not None and k.get("prefactor") is not None:
-                    fit = PowerLaw(k["exponent"], k["prefactor"], 0)
-                series.append(
-                    {
-                        "t": k["t"],
-                        "length": k["length"],
-                        "label": self.kgd_label(k),
-                        "fit": fit,
-                        "fit_from": k.get("fit_from"),
-                    }
-                )
-            return plots.plot_kgd_figure(
-                series,
-                first["E"],
-                first["nu"],
-                first["mu"],
-                first["Q0"],
-                first["K_IC"],
-                self.img / "kgd.png",
-                title="KGD: half-length from the injection point",
-            )
-
-        attempt("kgd", kgd_fig)
-
-        def kgd_hist():
-            series = []
-            for _, k, d in variants:
-                h = read_curve(d / "injection.txt")
-                series.append(
-                    {
-                        "t": h["time"],
-                        "y": h["max_pressure"] / MPa,
-                        "y2": h["cracks"],
-                        "label": self.kgd_label(k),
-                    }
-                )
-            return plots.plot_histories(
-                series,
-                self.img / "kgd_pressure.png",
-                "maximum pore pressure (MPa), solid",
-                "KGD injection",
-                y2label="cracks, dashed",
-            )
-
-        attempt("kgd_pressure", kgd_hist)
-        ks = _g(self.r, "specimens", "kgd") or {}
-        if ks:
-            for key, k, d in variants:
-                attempt(
-                    f"{key}_cracks",
-                    lambda d=d, key=key, k=k: plots.plot_crack_map(
-                        read_cracks(d / "cracks.dump"),
-                        self.img / f"{key}_cracks.png",
-                        (0.0, ks["width"], 0.0, ks["height"]),
-                        title=f"KGD cracks at the end, volume_change {k.get('volume_change')}",
-                    ),
-                )
-
-    # -------------------------------------------------------------- sections
 
     # -------------------------------------------------------------- sections
     def header(self) -> None:
         m = self.r.get("machine", {})
         plan = self.r.get("plan", {})
-        quick = plan.get("name") == "quick"
-        self.add(
-            "# Validation report: virtual laboratory, calibration, permeability, KGD",
-            "",
-            "Generated by `" + self.r.get("command", "make validate") + "` "
-            "(`fracnet.lab.validate` + `fracnet.lab.report`); do not edit: rerun it. "
-            "Every number and figure below comes from that run, except the calibration "
-            "searches, which are the records written by `fracnet calibrate` "
-            "(`inputs/materials/*_calibrated.json`). Methods and decisions: `docs/lab.md`. "
-            "Every laboratory figure is the mean +- standard deviation over the specimens of "
-            "an ensemble (seeds of the generator; the count in brackets).",
-            "",
-        )
-        if quick:
-            self.add(
-                "> **QUICK mode** (`make validate QUICK=1`): small specimens, few seeds and "
-                "faster loading than the full run. The values are those of these small "
-                "specimens: they are not the calibrated full-size values and need not fall in "
-                "the bands.",
-                "",
-            )
+        self.block("title", command=str(self.r.get("command", "make validate")))
+        if plan.get("name") == "quick":
+            self.block("quick_mode")
         failures = self.r.get("failures") or []
         if failures:
-            self.add("**Failed stages:** " + "; ".join(failures), "")
-        cpu = _g(self.r, "cpu_time", "children")
-        wall = self.r.get("wall_time")
-        self.table(
-            ["item", "value"],
-            [
-                ["date", m.get("date", "n/a")],
-                ["commit", f"`{m.get('commit', 'n/a')}`"],
-                ["machine", f"{m.get('cores', 'n/a')} cores, {m.get('cpu', 'n/a')}"],
-                [
-                    "load average at start / end (other work on the machine)",
-                    f"{_fmt_load(m.get('load_average_start'))} / "
-                    f"{_fmt_load(m.get('load_average_end'))}",
-                ],
-                ["OS / Python", f"{m.get('os', 'n/a')} / {m.get('python', 'n/a')}"],
-                ["LAMMPS", m.get("lammps", "n/a")],
-                [
-                    "runs at a time x MPI ranks per run",
-                    f"{self.r.get('jobs', 'n/a')} x {self.r.get('ranks_per_run', 'n/a')}",
-                ],
-                ["specimens per ensemble (seeds)", str(len(plan.get("seeds") or []))],
-                [
-                    "mode / stages",
-                    f"{plan.get('name', 'n/a')} / "
-                    + ", ".join(self.r.get("stages_selected") or []),
-                ],
-                ["total wall time", _f(wall, 60, 3, "min")],
-                [
-                    "CPU time of all runs (wall time on 2 free cores would be half)",
-                    _f(cpu, 60, 3, "min"),
-                ],
-            ],
+            self.block("failures", failures="; ".join(failures))
+        self.block(
+            "run_table",
+            date=str(m.get("date", "n/a")),
+            commit=str(m.get("commit", "n/a")),
+            cores=str(m.get("cores", "n/a")),
+            cpu=str(m.get("cpu", "n/a")),
+            load_start=_fmt_load(m.get("load_average_start")),
+            load_end=_fmt_load(m.get("load_average_end")),
+            os=str(m.get("os", "n/a")),
+            python=str(m.get("python", "n/a")),
+            lammps=str(m.get("lammps", "n/a")),
+            jobs=str(self.r.get("jobs", "n/a")),
+            ranks=str(self.r.get("ranks_per_run", "n/a")),
+            seeds=str(len(plan.get("seeds") or [])),
+            mode=str(plan.get("name", "n/a")),
+            stages=", ".join(self.r.get("stages_selected") or []),
+            wall_time=_f(self.r.get("wall_time"), 60, 3, "min"),
+            cpu_time=_f(_g(self.r, "cpu_time", "children"), 60, 3, "min"),
         )
 
     def specimens(self, figs) -> None:
         sp = self.r.get("specimens", {})
-        self.section("Specimens")
         rows = []
-        for key in ("ucs", "disk", "scb", "kgd", "kgd_small"):
+        # the specimens of the laboratory (an older file's KGD specimens are left out)
+        for key in ("ucs", "disk", "scb"):
             s = sp.get(key)
             if not s:
                 continue
@@ -520,26 +388,14 @@ class Report:
                     _f(s.get("porosity"), 1, 3),
                 ]
             )
-        self.table(
-            [
-                "specimen",
-                "preset",
-                "size",
-                "seeds",
-                "particles (mean)",
-                "bonds (mean)",
-                "grain-boundary fraction",
-                "porosity",
-            ],
-            rows,
-        )
-        self.figure(figs.get("specimen"), "UCS specimen, seed 0 (Fig. 11): grains by mineral")
+        self.section("specimens", rows=_rows(rows))
+        self.figure(figs.get("specimen"), "caption_specimen")
 
     def timestep(self) -> None:
         ts = self.r.get("timestep")
-        self.section("Time step")
+        self.section("timestep_heading")
         if not ts:
-            self.add("*(stage not run)*", "")
+            self.block("not_run")
             return
         rows = []
         for tag, kinds in ts.items():
@@ -558,50 +414,20 @@ class Report:
                     ]
                 )
         frac = next(iter(next(iter(ts.values())).values()))["fraction"]
-        self.add(
-            "The laboratory derives its time step from the material and the specimen "
-            "(`fracnet.lab.timestep`): dt_s = sqrt(m_min / k_max), the mass of the smallest "
-            "disk against the normal spring of the stiffest bond (contact plus parallel bond, "
-            f"or smooth joint), and runs at dt = {frac} dt_s (`DT_FRACTION`, chosen by the "
-            "convergence study of the next sections). Check: 2 / omega_max, the stability "
-            "limit of velocity Verlet, from the largest eigenvalue of the assembled stiffness "
-            "and mass matrices of the intact specimen (translation and rotation of every disk, "
-            "normal, shear and bending springs of every bond). `specimen_stable_step` takes an "
-            "`extra_stiffness` in parallel with the stiffest bond: the hook for the fluid spring "
-            "of `fix pore/network` with the pore-volume term (docs/physics-fluid.md), not used "
-            "in these "
-            "fluid-free tests.",
-            "",
-        )
-        self.table(
-            [
-                "material",
-                "specimen",
-                "smallest radius",
-                "m_min",
-                "k_max",
-                "dt_s",
-                "dt used",
-                "2 / omega_max",
-                "dt / (2 / omega_max)",
-            ],
-            rows,
-        )
+        self.block("timestep", fraction=f"{frac}", rows=_rows(rows))
         crit = [t["critical_over_stable"] for k in ts.values() for t in k.values()]
         if crit:
-            self.add(
-                f"2 / omega_max is {min(crit):.2f}-{max(crit):.2f} dt_s on these specimens: the "
-                "coupled shear-rotation modes of the disks are stiffer than a disk on its "
-                "stiffest normal spring, so dt_s alone overstates the stable step, and the step "
-                f"dt = {frac} dt_s runs at {min(crit) and frac / max(crit):.2f}-"
-                f"{frac / min(crit):.2f} of the stability limit. The former fixed "
-                "dt = 1e-7 s was 0.46 dt_s of the calibrated material on the UCS specimen.",
-                "",
+            self.block(
+                "timestep_check",
+                critical_min=f"{min(crit):.2f}",
+                critical_max=f"{max(crit):.2f}",
+                fraction=f"{frac}",
+                limit_min=f"{min(crit) and frac / max(crit):.2f}",
+                limit_max=f"{frac / min(crit):.2f}",
             )
 
     def table1(self, figs) -> None:
         tags = self.tags()
-        self.section("Table 1 side by side")
         spec = [
             (
                 "Young's modulus E (GPa), secant to half the peak",
@@ -654,17 +480,7 @@ class Report:
                 row.append(mean_sd(st, scale, 4) if q != "ratio" else _f(_g(st, "mean"), 1, 3))
                 inband.append(_yes(in_band(_g(st, "mean"), band)))
             rows.append(row + inband)
-        self.add(
-            "E and nu: plane strain, secant from the start of the compression test to half the "
-            "peak (the paper's method), platen strain. sigma_t: the Brazilian test, which is "
-            "the test behind Martin's 9.3 +- 1.3 MPa (section 'Which test the tensile strength "
-            "calibrates'). K_IC: the notched semi-circular bend test (section 'Fracture "
-            "toughness'). Bands: the experimental mean +- its spread; "
-            f"the ratio counts as near 21.5 within {RATIO_TOLERANCE:.0%}. 'Table 2' is the "
-            "paper's parameter set run unchanged on our specimens. 'paper PFC-GBM' is Table 1's "
-            "numerical column (its sigma_t, 9.3 MPa, is a direct-tension value).",
-            "",
-        )
+        self.section("table1", ratio_tolerance=f"{RATIO_TOLERANCE:.0%}")
         self.table(
             [
                 "property",
@@ -723,91 +539,35 @@ class Report:
         )
         self.table(["further measurements", *(MATERIAL_LABELS[t] for t in tags)], rows)
         mod = _g(self.r, "moduli", "calibrated") or {}
-        self.add(
-            "The intact moduli are the elastic response before the first grain-boundary cracks "
-            "(which start near 10-15 % of the peak); the secant values to half the peak include "
-            "that damage. The intact E' (calibrated: "
-            f"{_f(mod.get('E_prime_intact'), GPa, 4)} GPa) is the modulus handed to "
-            "fracture-mechanics closed forms (the KGD section uses it); it is written to "
-            "`validate_out/moduli.json` and `validation.json` (`moduli`) for the other stages "
-            "and for the hydraulics work (its Sneddon measurement is the cross-check).",
-            "",
-        )
-        for test, cap in (
-            (
-                "ucs",
-                "Uniaxial compression: stress against axial (solid) and lateral (dashed) "
-                "strain, every specimen",
-            ),
-            ("tension", "Direct tension through gripped platens, every specimen"),
-            ("brazilian", "Brazilian test: 2F/(pi D t) against platen strain, every specimen"),
-        ):
-            self.figure(figs.get(f"{test}_curves"), cap)
+        self.block("table1_moduli", E_prime_intact=_f(mod.get("E_prime_intact"), GPa, 4))
+        for test in ("ucs", "tension", "brazilian"):
+            self.figure(figs.get(f"{test}_curves"), f"caption_{test}_curves")
 
     def tension(self) -> None:
-        self.section("Which test the tensile strength calibrates")
         tags = [t for t in self.tags() if t != "table2"]
         t = tags[0] if tags else None
         sb, sd = (self.mean(t, "brazilian"), self.mean(t, "tension")) if t else (None, None)
-        self.add(
-            "Decision: **the Brazilian test is calibrated to 9.3 +- 1.3 MPa**, and direct "
-            "tension is reported beside it against the value derived from it. Source: "
-            "Martin's 9.3 +- 1.3 MPa for Lac du Bonnet granite (the paper's Table 1 "
-            "experiment, its reference [43], Martin 1997) is a Brazilian (indirect) tensile "
-            "strength ([physics-notes](architecture.md#external-references)); the paper "
-            "compared its *direct* tension test with it. "
-            "Calibrating a direct-tension model to a Brazilian number mixes test types. "
-            "Direct tension of crystalline rock is about "
-            f"{DIRECT_OVER_BRAZILIAN} x its Brazilian strength (Nicksiar & Martin 2013, "
-            "[physics-notes](architecture.md#external-references)), i.e. "
-            f"{DERIVED['tension'][0] / MPa:.2f} +- "
-            f"{DERIVED['tension'][1] / MPa:.2f} MPa here. The ratio sigma_c / sigma_t = 21.5 "
-            "of Table 1 is then UCS over the Brazilian strength.",
-            "",
+        self.section(
+            "tension",
+            direct_over_brazilian=f"{DIRECT_OVER_BRAZILIAN}",
+            derived_tension=f"{DERIVED['tension'][0] / MPa:.2f}",
+            derived_tension_band=f"{DERIVED['tension'][1] / MPa:.2f}",
         )
         if _ok(sb) and _ok(sd):
-            r = sd / sb
-            self.add(
-                f"Measured ({MATERIAL_LABELS[t]}): Brazilian {sb / MPa:.2f} MPa ("
-                + ("inside" if in_band(sb, "brazilian") else "outside")
-                + f" 9.3 +- 1.3), direct {sd / MPa:.2f} MPa ("
-                + ("inside" if in_band(sd, "tension", DERIVED) else "outside")
-                + f" the derived band), direct / Brazilian {r:.2f} against the rock's "
-                f"{DIRECT_OVER_BRAZILIAN}. The Brazilian disk has D = "
-                f"{_f(_g(self.r, 'specimens', 'disk', 'diameter'), 1e-3, 3)} mm: the 100 mm disk "
-                "of the first report (38 particles across) gave 1.5 x the strength of the same "
-                "material at 150 mm (docs/lab.md, 'Brazilian disk size').",
-                "",
+            self.block(
+                "tension_measured",
+                material=MATERIAL_LABELS[t],
+                brazilian=f"{sb / MPa:.2f}",
+                brazilian_in_band="inside" if in_band(sb, "brazilian") else "outside",
+                direct=f"{sd / MPa:.2f}",
+                direct_in_band="inside" if in_band(sd, "tension", DERIVED) else "outside",
+                ratio=f"{sd / sb:.2f}",
+                direct_over_brazilian=f"{DIRECT_OVER_BRAZILIAN}",
+                disk_diameter=_f(_g(self.r, "specimens", "disk", "diameter"), 1e-3, 3),
             )
 
     def toughness(self, figs) -> None:
-        self.section("Fracture toughness: notched semi-circular bend (SCB)")
         s = _g(self.r, "specimens", "scb") or {}
-        self.add(
-            "Method: the ISRM suggested method (Kuruppu, Obara, Ayatollahi, Chong & Funatsu "
-            "2014, *ISRM-suggested method for determining the mode I static fracture "
-            "toughness using semi-circular bend specimen*, Rock Mech. Rock Eng. 47:267-274), "
-            "K_IC = Y' P_max sqrt(pi a) / (2 R t), with the SM's geometry factor "
-            "Y' = -1.297 + 9.516 (s/2R) - (0.47 + 16.457 (s/2R)) beta + "
-            "(1.071 + 34.401 (s/2R)) beta^2, beta = a/R (a fit valid for 0.4 <= beta <= 0.6, "
-            "0.5 <= s/2R <= 0.8); t = 1 m in plane strain. Specimen: the half disk of R = "
-            f"{_f(s.get('radius'), 1e-3, 3)} mm cut from the square of section 'Specimens' (the "
-            "SM asks D >= 76 mm), a sharp straight notch a = "
-            f"{_f(s.get('notch'), 1e-3, 3)} mm (beta = 0.5: every bond crossing the notch line "
-            "removed, `fracnet lab scb-cut`); two specimens per square (the upper half and the "
-            "mirrored lower half); every roller over or under a disk it touches first and "
-            "vertically, the supports the most symmetric such pair inside +-0.8 R "
-            f"(placed span s = {_f(s.get('span'), 1e-3, 3)} mm and Y' = "
-            f"{_f(s.get('geometry_factor'), 1, 4)}, means over the specimens; each specimen's "
-            "K_IC uses its own placed span). Loading "
-            "(`inputs/lab/scb.in`): frictionless 5 mm rollers (harmonic cylinder walls) as "
-            "supports and load, the loading roller moving down at "
-            f"{_f(_g(self.r, 'plan', 'platens', 'scb'), 1, 2)} m/s, the disk under it "
-            "pinned sideways (a frictionless three-roller set-up "
-            "walks off its supports; the laboratory roller's friction does the same job). "
-            "K_IC is computed from the peak of the load (3-row moving average).",
-            "",
-        )
         tags = self.tags()
         rows = []
         for t in tags:
@@ -821,37 +581,25 @@ class Report:
                     _yes(in_band(st.get("mean"), "toughness")),
                 ]
             )
-        self.table(
-            ["material", "K_IC (MPa m^0.5)", "every specimen", "P_max (kN/m)", "in 1.72 +- 0.24"],
-            rows,
+        self.section(
+            "toughness",
+            radius=_f(s.get("radius"), 1e-3, 3),
+            notch=_f(s.get("notch"), 1e-3, 3),
+            span=_f(s.get("span"), 1e-3, 3),
+            geometry_factor=_f(s.get("geometry_factor"), 1, 4),
+            roller_speed=_f(_g(self.r, "plan", "platens", "scb"), 1, 2),
+            rows=_rows(rows),
+            toughness_band=f"{TARGETS['toughness'][1] / MPa:.2f}",
+            characteristic_length=f"{(1.72 / 9.3) ** 2 * 100:.1f}",
+            ligament=_f((s.get("radius") or 0) - (s.get("notch") or 0), 1e-2, 2),
         )
-        self.add(
-            "K_IC = 1.72 MPa m^0.5 is the paper's value (its KGD section, after Martin); the "
-            "paper gives no spread, so its band is the relative spread of Table 1's tensile "
-            f"strength, 1.3 / 9.3 = 14 % (+-{TARGETS['toughness'][1] / MPa:.2f}): the same "
-            "grain-boundary bonds carry both. The characteristic length (K_IC / sigma_t)^2 = "
-            f"{(1.72 / 9.3) ** 2 * 100:.1f} cm is comparable to the ligament R - a = "
-            f"{_f((s.get('radius') or 0) - (s.get('notch') or 0), 1e-2, 2)} cm, so the SCB "
-            "measures an apparent toughness at this size, as a laboratory SCB of granite does.",
-            "",
-        )
-        self.figure(figs.get("scb_curves"), "SCB: load against roller displacement")
+        self.figure(figs.get("scb_curves"), "caption_scb_curves")
         for t in tags:
             self.figure(
-                figs.get(f"{t}_scb_cracks"),
-                f"SCB, {MATERIAL_LABELS[t]}, specimen 0: cracks at the end",
+                figs.get(f"{t}_scb_cracks"), "caption_scb_cracks", material=MATERIAL_LABELS[t]
             )
 
     def cracks(self, figs) -> None:
-        self.section("Cracks by mode and kind")
-        self.add(
-            "Mean +- s.d. over the specimens of the counts of broken bonds at the peak and at "
-            "the end (post-peak: the runs stop once the stress has fallen to 0.8 of the peak, "
-            "the stage of the paper's Fig. 12). intra = parallel bond inside a grain, boundary "
-            "= smooth joint between grains. 'intra shear under tension': parallel bonds that "
-            "failed in the shear mode while their normal stress was tensile (open point (b)).",
-            "",
-        )
         keys = (
             "total",
             "boundary_tensile",
@@ -874,55 +622,37 @@ class Report:
                             *(mean_sd(c.get(k), 1, 3) for k in keys),
                         ]
                     )
-        self.table(
-            [
-                "material",
-                "test",
-                "at",
-                "total",
-                "boundary tensile",
-                "boundary shear",
-                "intra tensile",
-                "intra shear",
-                "intra shear under tension",
-            ],
-            rows,
-        )
-        self.add(
-            'The paper (Fig. 12b and Sect. 3.2, UCS test at 0.8 of the peak after it): "a lot '
-            "of microscopic tensile cracks (blue) propagate along the grain boundaries. A small "
-            'number of tensile cracks (black) cross the grains"; the caption also draws '
-            "inter-grain shear cracks (red). It gives no counts; our reading of that mechanism: "
-            "inter-grain tensile cracks the majority, intra-grain cracks a minority, and "
-            f"inter-grain shear cracks present, at least {SHEAR_PRESENT:.0%} of the cracks.",
-            "",
-        )
         verdicts = []
         for t in self.tags():
             ok, text = mechanism_verdict(_g(self.ens(t), "cracks"))
+            verdict = (
+                "the paper's mechanism"
+                if ok
+                else "**not** the paper's mechanism"
+                if ok is not None
+                else "n/a"
+            )
             verdicts.append(
-                f"{MATERIAL_LABELS[t]}: {text} at the end of the UCS test: "
-                + (
-                    "the paper's mechanism"
-                    if ok
-                    else "**not** the paper's mechanism"
-                    if ok is not None
-                    else "n/a"
+                self.text(
+                    "mechanism_verdict", material=MATERIAL_LABELS[t], census=text, verdict=verdict
                 )
             )
-        self.add("; ".join(verdicts) + ".", "")
-        self.add(*self.shear_parameter_text(), "")
+        self.section(
+            "cracks",
+            rows=_rows(rows),
+            shear_present=f"{SHEAR_PRESENT:.0%}",
+            verdicts="; ".join(verdicts),
+            strengths="; ".join(self.grain_boundary_strengths()),
+        )
         for t in self.tags():
             if t != "table2":
                 self.figure(
-                    figs.get(f"{t}_ucs_cracks"),
-                    f"UCS, {MATERIAL_LABELS[t]}, specimen 0: cracks at the end (post-peak; cf. "
-                    "Fig. 12b; blue tensile, red shear)",
+                    figs.get(f"{t}_ucs_cracks"), "caption_ucs_cracks", material=MATERIAL_LABELS[t]
                 )
 
-    def shear_parameter_text(self) -> list[str]:
-        """Which parameter removes the shear cracks: the grain boundaries' cohesion over their
-        tensile strength in each material file."""
+    def grain_boundary_strengths(self) -> list[str]:
+        """The grain boundaries' cohesion over their tensile strength in each material file:
+        the parameter that removes the shear cracks."""
         from fracnet.materials import CALIBRATED, CALIBRATED_SHEAR, DEFAULT_MATERIAL, load_material
 
         mats = {"table2": load_material(DEFAULT_MATERIAL), "calibrated": load_material(CALIBRATED)}
@@ -932,31 +662,22 @@ class Report:
         for t, m in mats.items():
             sj = m.smooth_joint
             parts.append(
-                f"{MATERIAL_LABELS[t]}: cohesion {sj.cohesion / MPa:.4g} MPa, tensile strength "
-                f"{sj.tensile_strength / MPa:.3g} MPa, "
-                f"ratio {sj.cohesion / sj.tensile_strength:.3g}, "
-                f"friction angle {sj.friction_angle:.3g} deg"
+                self.text(
+                    "grain_boundary_strengths",
+                    material=MATERIAL_LABELS[t],
+                    cohesion=f"{sj.cohesion / MPa:.4g}",
+                    tensile_strength=f"{sj.tensile_strength / MPa:.3g}",
+                    ratio=f"{sj.cohesion / sj.tensile_strength:.3g}",
+                    friction_angle=f"{sj.friction_angle:.3g}",
+                )
             )
-        return [
-            "The parameter that removes the shear cracks is the smooth-joint (grain-boundary) "
-            "**cohesion** relative to the smooth-joint tensile strength: the calibration's "
-            "common strength factor multiplies the parallel-bond strengths *and* the joint "
-            "cohesion (to reach the UCS), while the joint tensile strength has its own factor, "
-            "so the cohesion-to-tension ratio of the grain boundaries grows and a boundary "
-            "fails in tension before its shear strength c + sigma tan(phi) is reached (probes "
-            "with a lower cohesion: docs/lab.md, 'Shear cracks'). "
-            "Grain-boundary strengths: "
-            + "; ".join(parts)
-            + ". The 'shear kept' set ties the cohesion to Table 2's ratio (165 / 12) of the "
-            "joint tensile strength (`sj_cohesion_ratio`) and is calibrated like the other "
-            "(section 'Calibration')."
-        ]
+        return parts
 
     def convergence(self) -> None:
-        self.section("Time-step convergence: dt to dt/2")
+        self.section("convergence_heading")
         a, b = self.ens("calibrated"), self.ens("calibrated_half_dt")
         if not a or not b:
-            self.add("*(stage not run)*", "")
+            self.block("not_run")
             return
         from fracnet.lab.ensemble import paired_change
 
@@ -988,34 +709,19 @@ class Report:
             )
         dt = _g(self.r, "timestep", "calibrated", "ucs", "dt")
         frac = _g(self.r, "plan", "dt_fraction")
-        self.add(
-            f"The calibrated ensembles again at dt/2 ({_f(frac and frac / 2, 1, 3)} dt_s; UCS "
-            f"specimen: dt = {_f(dt, 1, 3)} s -> {_f(dt and dt / 2, 1, 3)} s), same specimens. "
-            "Criterion (docs/lab.md): each Table 1 quantity changes by less than the standard "
-            "error of its ensemble mean at dt. The change's own standard error (from the "
-            "per-specimen differences) tells whether a change is detectable: a bonded-disk "
-            "peak moves by a few per cent when only round-off changes (a cascade), so per "
-            "specimen the dt/2 run is a new realisation of the peak.",
-            "",
-        )
-        self.table(
-            [
-                "quantity",
-                "dt",
-                "dt/2",
-                "change of the mean",
-                "SE of the mean at dt",
-                "SE of the change",
-                "change < SE (issue criterion)",
-            ],
-            rows,
+        self.block(
+            "convergence",
+            half_fraction=_f(frac and frac / 2, 1, 3),
+            dt=_f(dt, 1, 3),
+            half_dt=_f(dt and dt / 2, 1, 3),
+            rows=_rows(rows),
         )
 
     def quasi_static(self) -> None:
-        self.section("Quasi-static loading")
+        self.section("quasi_static_heading")
         a, b = self.ens("calibrated"), self.ens("calibrated_half_rate")
         if not a or not b:
-            self.add("*(stage not run)*", "")
+            self.block("not_run")
             return
         from fracnet.lab.ensemble import paired_change
 
@@ -1044,74 +750,48 @@ class Report:
                     quasi_static_verdict(c["change"], c["se_change"]),
                 ]
             )
-        self.add(
-            "Each calibrated test again at half the platen (grip, roller) speed on the same "
-            f"specimens; the criterion is a change of the peak below {QUASI_STATIC_TOLERANCE:.0%}"
-            ". The change is the relative change of the ensemble mean, its standard error that "
-            "of the per-specimen relative changes; the check *resolves* 2 % when the 2-SE "
-            "interval lies wholly inside (meets) or outside (fails) +-2 %. Peaks in MPa "
-            "(K_IC in MPa m^0.5).",
-            "",
-        )
-        self.table(
-            [
-                "test",
-                "speed of each platen",
-                "peak",
-                "peak at half speed",
-                "change",
-                "SE of the change",
-                "verdict",
-            ],
-            rows,
-        )
+        tolerance = f"{QUASI_STATIC_TOLERANCE:.0%}"
+        self.block("quasi_static", tolerance=tolerance, rows=_rows(rows))
         needs = []
         for test, c, n in changes:
             k = runs_to_resolve(c["change"], c["se_change"], n)
             if "unresolved" in quasi_static_verdict(c["change"], c["se_change"]) and k:
-                needs.append(f"{TEST_LABELS[test]}: about {k} specimens")
+                needs.append(
+                    self.text("quasi_static_need", test=TEST_LABELS[test], specimens=str(k))
+                )
         if needs:
-            self.add(
-                f"Runs needed to resolve {QUASI_STATIC_TOLERANCE:.0%} where it is unresolved, "
-                "if the change and the per-specimen scatter stay as measured: "
-                + "; ".join(needs)
-                + f" (this run: {changes[0][2]} per test).",
-                "",
+            self.block(
+                "quasi_static_needs",
+                tolerance=tolerance,
+                needs="; ".join(needs),
+                specimens=str(changes[0][2]),
             )
 
     def calibration(self) -> None:
-        self.section("Calibration")
+        self.section("calibration_heading")
         for name, tag in (
             ("lac_du_bonnet_calibrated.json", "calibrated"),
             ("lac_du_bonnet_shear_calibrated.json", "shear"),
         ):
             rec = _record(name)
             if not rec:
-                self.add(f"*(no record {name})*", "")
+                self.block("no_record", name=name)
                 continue
             self.calibration_record(rec, tag)
 
     def calibration_record(self, rec: dict, tag: str) -> None:
         k = rec["knobs"]
-        self.add(
-            f"**{MATERIAL_LABELS[tag]}** (`inputs/materials/{_material_file(tag)}`). Procedure "
-            "(`fracnet calibrate`, docs/lab.md): four solved knobs that keep Table 2's "
-            "structure -- a common factor on every contact and parallel-bond modulus (E), one "
-            "normal-to-shear stiffness ratio for particles and bonds (nu), a factor on the "
-            "smooth-joint tensile strength (K_IC, sigma_t) and a common factor on the "
-            "parallel-bond strengths and the smooth-joint cohesion (UCS) -- fitted to the five "
-            "targets (E, nu, UCS, Brazilian sigma_t, K_IC), residuals scaled by the bands, by a "
-            "secant least-squares iteration; every evaluation is the ensemble of UCS, "
-            "Brazilian and SCB tests on the specimens below, at the laboratory's time step.",
-            "",
-            f"Command: `{rec['command']}`; specimens: {rec.get('specimens')}; commit "
-            f"`{rec['commit']}`.",
-            "",
-            "Result: " + ", ".join(f"{n} {v}" for n, v in k.items() if v is not None) + ".",
-            "",
+        self.block(
+            "calibration_record",
+            material=MATERIAL_LABELS[tag],
+            material_file=_material_file(tag),
+            command=str(rec["command"]),
+            specimens=str(rec.get("specimens")),
+            commit=str(rec["commit"]),
+            knobs=", ".join(f"{n} {v}" for n, v in k.items() if v is not None),
         )
         if rec.get("note"):
-            self.add(rec["note"], "")
+            self.block("calibration_note", note=str(rec["note"]))
         rows = []
         for i, ev in enumerate(rec["history"], 1):
             kn, v = ev["knobs"], ev["values"]
@@ -1131,41 +811,20 @@ class Report:
                     _f(ev.get("wall_time"), 60, 3, "min"),
                 ]
             )
-        self.add("Search history (every evaluation; ensemble mean +- s.d. (specimens)):", "")
-        self.table(
+        changed = [
             [
-                "#",
-                "modulus x",
-                "ratio",
-                "SJ tension x",
-                "strength x",
-                "E (GPa)",
-                "nu",
-                "UCS (MPa)",
-                "sigma_t B (MPa)",
-                "K_IC",
-                "wall",
-            ],
-            rows,
-        )
-        self.add("Every changed value (all others are Table 2's):", "")
-        self.table(
-            ["parameter", "Table 2", "calibrated", "factor"],
-            [
-                [
-                    f"`{c['field']}`",
-                    f"{c['table2']:.4g}",
-                    f"{c['calibrated']:.4g}",
-                    f"{c['calibrated'] / c['table2']:.4g}",
-                ]
-                for c in rec["changed"]
-            ],
-        )
+                f"`{c['field']}`",
+                f"{c['table2']:.4g}",
+                f"{c['calibrated']:.4g}",
+                f"{c['calibrated'] / c['table2']:.4g}",
+            ]
+            for c in rec["changed"]
+        ]
+        self.block("calibration_history", history=_rows(rows), changed=_rows(changed))
 
     def open_points(self) -> None:
         from fracnet.materials import CALIBRATED, DEFAULT_MATERIAL, load_material
 
-        self.section("Open points of the bond model")
         rows = []
         for tag in ("table2", "calibrated"):
             for ref in ("pb", "linear"):
@@ -1178,33 +837,16 @@ class Report:
                         mean_sd(_g(e, "stats", "nu"), 1, 3),
                     ]
                 )
-        self.add(
-            "**(a) What the smooth-joint stiffness factors (0.65) multiply.** Intact elastic "
-            "response (bonds unbreakable, compression to a platen strain of 4e-4, secant "
-            "moduli: linear without damage), with the factors applied to the parallel-bond "
-            "stiffness (`pb`, our default) or to the linear contact stiffness (`linear`), on "
-            "every UCS specimen:",
-            "",
-        )
-        self.table(["material", "reference", "E intact (GPa)", "nu intact"], rows)
+        self.section("open_points", rows=_rows(rows))
         pb = _g(self.ens("table2_elastic_pb"), "stats", "E", "mean")
         lin = _g(self.ens("table2_elastic_linear"), "stats", "E", "mean")
         if _ok(pb) and _ok(lin):
-            self.add(
-                f"With Table 2 as published `pb` gives {pb / GPa:.3g} GPa and `linear` "
-                f"{lin / GPa:.3g} GPa ({abs(lin / pb - 1):.0%} apart), both far from the "
-                "paper's 66.2 GPa: the gap comes from the packing rather than from this "
-                "choice, which the published values cannot settle. We keep `pb` (the default "
-                "of `fracnet.bonds`) and calibrate with it: the calibrated moduli absorb the "
-                "difference.",
-                "",
+            self.block(
+                "open_points_reference",
+                pb=f"{pb / GPa:.3g}",
+                linear=f"{lin / GPa:.3g}",
+                apart=f"{abs(lin / pb - 1):.0%}",
             )
-        self.add(
-            "**(b) Mohr-Coulomb envelope of the parallel bonds.** c - sigma tan(phi) reaches "
-            "zero at sigma = c / tan(phi); where that is below the tensile strength, a bond "
-            "in pure tension fails in the shear mode:",
-            "",
-        )
         rows = []
         mats = {"Table 2": load_material(DEFAULT_MATERIAL), "calibrated": load_material(CALIBRATED)}
         for tag, mat in mats.items():
@@ -1219,356 +861,53 @@ class Report:
                         "yes" if z < m.pb_tensile_strength else "no",
                     ]
                 )
-        self.table(
-            [
-                "set",
-                "mineral",
-                "c / tan(phi) (MPa)",
-                "sigma_c (MPa)",
-                "pure tension fails in shear mode",
-            ],
-            rows,
-        )
         uts = [
             f"{MATERIAL_LABELS[t]} {TEST_LABELS[x]}: "
             + mean_sd(_g(self.ens(t), "cracks", x, "end", "intra_shear_under_tension"), 1, 2)
             for t in self.tags()
             for x in ("ucs", "tension")
         ]
-        self.add(
-            "The calibration scales cohesion and tensile strength of the parallel bonds by the "
-            "same factor, so the property persists; in the laboratory runs intra-grain cracks "
-            "are few (section 'Cracks by mode and kind') and those that failed in shear under "
-            "tension number "
-            + ", ".join(uts)
-            + ". We did not add a tension cut-off to the shear envelope (it is not in Table "
-            "2's model).",
-            "",
-        )
+        self.block("open_points_envelope", rows=_rows(rows), shear_under_tension=", ".join(uts))
 
     def permeability(self, figs) -> None:
         p = self.r.get("permeability")
-        self.section("Permeability of the intact specimen")
+        self.section("permeability_heading")
         if not p:
-            self.add("*(not measured: stage skipped or failed)*", "")
+            self.block("permeability_not_measured")
             return
         st = p["stats"]
-        self.add(
-            "Every UCS specimen, calibrated material (hydraulic parameters of Table 2: a0 = "
-            "5e-7 m, F0 = 1e4 N/m, mu = 1e-3 Pa s, Kf = 6.5 GPa), particles fixed (no "
-            "integrator), `fix pore/network` with the pores of the `left` set at "
-            f"{_f(p['pressure_drop'], MPa, 3)} MPa and of the `right` set at 0 (`scheme "
-            f"explicit`, `dt auto 0.5`), {_f(p.get('flow_time'), 1, 3)} s of flow. **The "
-            "permeability is Darcy's**: the steady flux through the specimen, "
-            "k = q mu L / (dP W); it is what controls leak-off. Eq. 25 is the paper's estimate "
-            "from the channel apertures, reported beside it.",
-            "",
-        )
-        self.table(
-            ["quantity", "mean +- s.d. (specimens)"],
-            [
-                [
-                    "**Darcy permeability, steady flux of fix pore/network (m^2)**",
-                    "**" + mean_sd(st.get("darcy_fix"), 1, 3) + "**",
-                ],
-                [
-                    "Darcy, direct steady solve of the same networks (m^2)",
-                    mean_sd(st.get("darcy_solve"), 1, 3),
-                ],
-                [
-                    "Eq. 25, k_p = sum L w^3 / (12 V), the paper's estimate (m^2)",
-                    mean_sd(st.get("eq25"), 1, 3),
-                ],
-                ["paper, Eq. 25 (m^2)", "1.02e-17"],
-                ["Eq. 25 / Darcy", mean_sd(st.get("ratio"), 1, 3)],
-                [
-                    "inflow - outflow mismatch at the end (steadiness)",
-                    mean_sd(st.get("flux_mismatch"), 1, 2),
-                ],
-                [
-                    "affine (lattice-like) estimate sum a^3 b^2 / (24 L V) (m^2)",
-                    mean_sd(st.get("affine"), 1, 3),
-                ],
-                ["factor (L/b)^2, channel-weighted", mean_sd(st.get("length_factor"), 1, 3)],
-                [
-                    "channels; mean aperture (m); mean length (m)",
-                    f"{mean_sd(st.get('channels'), 1, 4)}; "
-                    f"{mean_sd(st.get('mean_aperture'), 1, 3)}; "
-                    f"{mean_sd(st.get('mean_length'), 1, 3)}",
-                ],
-            ],
-        )
         lf = _g(st, "length_factor", "mean")
-        self.add(
-            "Why Eq. 25 exceeds the Darcy value: Eq. 25 adds every channel's conductance times "
-            "its full length, as if all channels were aligned with the pressure gradient and "
-            "the fluid crossed a distance L per channel. In 2D only the component along the "
-            "gradient carries flow (directional average: factor 2), and the fluid moves between "
-            "pore centres, a distance b across each channel, shorter than the cubic-law length "
-            "L = the particle-centre distance (factor (L/b)^2). On these networks the affine "
-            f"estimate gives 2 (L/b)^2 = {_f(lf and 2 * lf, 1, 3)}; the rest of the measured "
-            "ratio is the non-affine part. The paper's 1.02e-17 m^2 is an Eq. 25 number.",
-            "",
-        )
-        self.figure(
-            figs.get("permeability"),
-            "Darcy test (specimen 0): fluxes out of the inlet "
-            "and into the outlet set approach the same steady value",
-        )
-
-    def kgd(self, figs) -> None:
-        self.section("KGD hydraulic fracture")
-        variants = self.kgd_variants()
-        if not variants:
-            self.add("*(not run: see failed stages)*", "")
-            return
-        from fracnet.analysis.kgd import plane_strain_modulus
-
-        k = variants[0][1]
-        ks = _g(self.r, "specimens", "kgd") or {}
-        Ep = plane_strain_modulus(k["E"], k["nu"])
-        runs = ", ".join(f"`{key}`: {self.kgd_label(v)}" for key, v in variants)
-        self.add(
-            f"Specimen {_f(ks.get('width'), 0.01, 3)} x {_f(ks.get('height'), 0.01, 3)} cm with "
-            f"one horizontal {_f(k.get('flaw_length'), 0.01, 2)} cm flaw at the centre, the full "
-            "domain (both wings; no half symmetry). Injection at the constant **total** rate "
-            f"Q0 = {_f(k['Q0'], 1, 3)} m^2/s per metre into the flaw pores (the paper's q'), "
-            "`fix pore/network` with `scheme limited 0.5`, Table 2's hydraulic parameters; "
-            f"{_f(k.get('confinement'), MPa, 3)} MPa servo confinement on all sides; densities "
-            f"x {_f(k['density_scale'], 1, 3)} with dt = {_f(k['dt'], 1, 2)} s (mass scaling, "
-            "docs/lab.md). The closed forms use the calibrated specimen's measured "
-            f"E = {_f(k['E'], GPa, 3)} GPa, nu = {_f(k['nu'], 1, 3)} (E' = {_f(Ep, GPa, 3)} GPa), "
-            f"mu = {_f(k['mu'], 1, 2)} Pa s, K_IC = {_f(k['K_IC'], MPa, 3)} MPa m^0.5: "
-            f"dimensionless toughness K = {_f(k['dimensionless_toughness'], 1, 3)}, between the "
-            "vertices, so the KGD half-length lies between the K-vertex (K large) and the "
-            "M-vertex (K = 0) curves, both proportional to t^(2/3). The half-length is the crack "
-            f"trajectory from each flaw tip (cracks linked within {_f(k.get('link_radii'), 1, 2)} "
-            "mean radii), averaged over the two tips, plus the flaw half-length: measured from "
-            f"the injection point. Runs: {runs}.",
-            "",
-            "The two runs differ only in Eq. 12. As published it updates a pore's pressure from "
-            "the net channel inflow alone, so a pore whose area grows keeps its pressure: an "
-            "opening crack costs no fluid. `volume_change yes` subtracts the pore-area change, "
-            "dP = Kf (sum q dt - dVd) / Vd ([physics-notes](architecture.md#external-references)), "
-            "so the opening fracture has to be "
-            "filled with injected fluid, as in the KGD model; the fluid then acts as a stiff "
-            "spring on the particles and the coupling needs a fluid update every mechanical step "
-            "(docs/physics-fluid.md).",
-            "",
-        )
-
-        def edge(v):
-            return f"{_f(v['t_end'], 1, 3)} s" + (
-                " (fracture reached the edge zone)" if v.get("stopped_at_edge") else ""
-            )
-
-        def fit(v):
-            return f"{_f(v['exponent'], 1, 3)} (t >= {_f(v['fit_from'], 1, 3)} s)"
-
-        rows_spec = [
-            ("first crack (breakdown) after", lambda v: _f(v["breakdown_time"], 1, 3, "s")),
-            ("max pore pressure before it", lambda v: _f(v["breakdown_pressure"], MPa, 3, "MPa")),
-            (
-                "LEFM estimate sigma_conf + K_IC / (pi a)^(1/2), a = flaw half-length",
-                lambda v: _f(lefm_breakdown(v), MPa, 3, "MPa"),
-            ),
-            (
-                "apparent toughness (p_break - sigma_conf) (pi a)^(1/2)",
-                lambda v: (
-                    _f(apparent_toughness(v), MPa, 3, "MPa m^0.5")
-                    + f" (K_IC of the closed forms: {_f(v.get('K_IC'), MPa, 3)})"
-                ),
-            ),
-            ("max pore pressure overall", lambda v: _f(v["peak_pressure"], MPa, 3, "MPa")),
-            ("end of the run", edge),
-            ("cracks", lambda v: str(v["cracks"])),
-            ("half-length at the end", lambda v: _f(v["l_end"], 1, 3, "m")),
-            ("fitted exponent n of l = A t^n (KGD: 2/3)", fit),
-            ("l / l(M-vertex) at the end", lambda v: _f(v["ratio_m"], 1, 3)),
-            ("l / l(K-vertex) at the end", lambda v: _f(v["ratio_k"], 1, 3)),
-            ("l / l(paper Eq. 26, C = 0.539, E')", lambda v: _f(v["ratio_c539"], 1, 3)),
-            ("l / l(paper Eq. 26, C = 0.515, E')", lambda v: _f(v["ratio_c515"], 1, 3)),
-            ("injected volume Q0 t", lambda v: _f(v.get("injected_volume"), 1, 3, "m^2")),
-            (
-                "increase of the summed pore areas (opening volume)",
-                lambda v: _f(v.get("opening_volume"), 1, 3, "m^2"),
-            ),
-            ("opening volume / injected volume", lambda v: _f(v.get("opening_fraction"), 1, 3)),
-            ("wall time", lambda v: _f(v.get("wall_time"), 1, 3, "s")),
-        ]
-        self.table(
-            ["quantity", *(self.kgd_label(v) for _, v in variants)],
-            [[label, *(fn(v) for _, v in variants)] for label, fn in rows_spec],
-        )
-        self.figure(
-            figs.get("kgd"),
-            "Fracture half-length against time with the M-vertex, the "
-            "K-vertex and the paper's Eq. 26 (C = 0.539, 0.515) as published",
-        )
-        self.figure(
-            figs.get("kgd_pressure"), "Maximum pore pressure and crack count during the injection"
-        )
-        for key, v in variants:
-            self.figure(
-                figs.get(f"{key}_cracks"), f"KGD cracks at the end of the run, {self.kgd_label(v)}"
-            )
-        self.add(*self.kgd_discussion(variants), "")
-        for key, pr in (_g(self.r, "kgd_probe") or {}).items():
-            self.add(self.kgd_probe_text(key, pr, variants), "")
-        ms = {key: v for key, v in (_g(self.r, "kgd") or {}).items() if key.startswith("kgd_small")}
-        if ms:
-            self.add(
-                "Mass-scaling check on the small KGD specimen (10 x 10 cm, Eq. 12 as published): "
-                "real densities with dt = 1e-7 s against densities x 100 with dt = 1e-6 s.",
-                "",
-            )
-            self.table(
-                [
-                    "run",
-                    "breakdown (s)",
-                    "p before breakdown (MPa)",
-                    "peak p (MPa)",
-                    "t end (s)",
-                    "l end (m)",
-                    "cracks",
-                    "exponent",
-                ],
-                [
-                    [
-                        key,
-                        _f(v["breakdown_time"], 1, 3),
-                        _f(v["breakdown_pressure"], MPa, 3),
-                        _f(v["peak_pressure"], MPa, 3),
-                        _f(v["t_end"], 1, 3),
-                        _f(v["l_end"], 1, 3),
-                        str(v["cracks"]),
-                        _f(v["exponent"], 1, 3),
-                    ]
-                    for key, v in sorted(ms.items())
-                ],
-            )
-
-    @staticmethod
-    def kgd_probe_text(key: str, pr: dict, variants: list[tuple[str, dict]]) -> str:
-        """The run with the pore-volume term and Table 2's m (expected to blow up)."""
-        m, kf = pr.get("expansion"), pr.get("bulk_modulus")
-        jump = -kf * (m - 1) if m is not None and kf is not None else None
-        ref = next((v for _, v in variants if v.get("volume_change") == "yes"), None)
-        first = pr.get("first_crack")
-        text = (
-            f"Why m = {_f((ref or {}).get('expansion'), 1, 3)} in the run with the pore-volume "
-            f"term: Eq. 13 multiplies the area of every pore next to a broken channel by m, so "
-            f"with Table 2's m = {_f(m, 1, 3)} a new crack makes Vd jump by a factor m in one "
-            f"update and the term drops the pressure of those pores by Kf (m - 1) = "
-            f"{_f(None if jump is None else -jump, MPa, 4)} MPa of suction. The same run with "
-            f"m = {_f(m, 1, 3)} (`{key}`, specimen `{pr.get('specimen')}`, injection cut at "
-            f"{_f(pr.get('tinject'), 1, 3)} s) "
-        )
-        if pr.get("error"):
-            text += (
-                f"stopped at t = {_f(pr.get('t_reached'), 1, 3)} s (last history row) with "
-                f"`{pr['error']}`; "
-            )
-        else:
-            text += f"ran to t = {_f(pr.get('t_reached'), 1, 3)} s without an error; "
-        if first is not None:
-            text += f"its first crack appeared at {_f(first, 1, 3)} s"
-        else:
-            text += "its history shows no crack up to that last row"
-        text += f" ({pr.get('cracks')} cracks in the last row)"
-        if ref and ref.get("breakdown_time") is not None:
-            text += (
-                f"; the run with m = {_f(ref.get('expansion'), 1, 3)} had its first crack at "
-                f"{_f(ref['breakdown_time'], 1, 3)} s"
-            )
-        return text + "."
-
-    @staticmethod
-    def kgd_discussion(variants: list[tuple[str, dict]]) -> list[str]:
-        """Generated reading of the KGD runs: every statement follows from the numbers."""
-        out = []
-
-        def num(x) -> float | None:
-            return float(x) if x is not None and math.isfinite(float(x)) else None
-
-        for _, v in variants:
-            name = "As published" if v.get("volume_change") == "no" else "With the pore-volume term"
-            n, rm, rk = num(v.get("exponent")), num(v.get("ratio_m")), num(v.get("ratio_k"))
-            fr = num(v.get("opening_fraction"))
-            parts = []
-            if n is not None:
-                close = abs(n - 2 / 3) <= KGD_EXPONENT_TOLERANCE
-                parts.append(
-                    f"the fitted exponent is {n:.2f}, "
-                    + ("close to" if close else "not")
-                    + f" the KGD 2/3 (within {KGD_EXPONENT_TOLERANCE})"
+        self.block(
+            "permeability",
+            pressure_drop=_f(p["pressure_drop"], MPa, 3),
+            flow_time=_f(p.get("flow_time"), 1, 3),
+            **{
+                k: mean_sd(st.get(k), 1, 3)
+                for k in (
+                    "darcy_fix",
+                    "darcy_solve",
+                    "eq25",
+                    "ratio",
+                    "affine",
+                    "length_factor",
+                    "mean_aperture",
+                    "mean_length",
                 )
-            else:
-                parts.append("no exponent could be fitted (fewer than three growing samples)")
-            if rm is not None and rk is not None:
-                if rk >= 1 and rm <= 1:
-                    where = "between the K- and M-vertex curves, where the KGD solution lies"
-                elif rm > 1:
-                    where = f"{rm:.2g} times the M-vertex length, above both vertex curves"
-                else:
-                    where = f"{rk:.2g} times the K-vertex length, below both vertex curves"
-                parts.append(f"the final half-length is {where}")
-            if fr is not None:
-                if fr > 1:
-                    parts.append(
-                        f"the pores opened by {fr:.3g} times the injected volume, so fluid "
-                        "volume was created as they opened"
-                    )
-                else:
-                    parts.append(
-                        f"the pore-area increase is {fr:.3g} of the injected volume (the rest is "
-                        "stored by compressing the fluid, in the fracture and in the intact "
-                        "pores it leaks into)"
-                    )
-            out.append(f"{name}: " + "; ".join(parts) + ".")
-        if len(variants) == 2:
-            a, b = variants[0][1], variants[1][1]
-            na, nb = num(a.get("exponent")), num(b.get("exponent"))
-            if na is not None and nb is not None:
-                closer = "closer to" if abs(nb - 2 / 3) < abs(na - 2 / 3) else "not closer to"
-                out.append(
-                    f"Adding the pore-volume term changes the exponent from {na:.2f} to {nb:.2f}, "
-                    f"{closer} 2/3."
-                )
-            pa, pb = num(a.get("breakdown_pressure")), num(b.get("breakdown_pressure"))
-            pl = lefm_breakdown(a)
-            if pa is not None and pb is not None:
-                out.append(
-                    f"Breakdown pressure {pa / MPa:.3g} MPa as published, {pb / MPa:.3g} MPa with "
-                    "the term"
-                    + (
-                        f", against {pl / MPa:.3g} MPa for a straight crack of the flaw's length "
-                        "in linear elastic fracture mechanics (confinement + K_IC / (pi a)^(1/2))."
-                        if pl is not None
-                        else "."
-                    )
-                )
-            la, lb = num(a.get("ratio_m")), num(b.get("ratio_m"))
-            if la is not None and lb is not None:
-                out.append(
-                    f"At the end, l / l_M is {la:.3g} as published and {lb:.3g} with the term."
-                )
-        out.append(
-            "Not isolated by these runs, and so not claimed as causes: the half-length counts "
-            "broken bonds, which can run ahead of the fluid; the crack apertures come from the "
-            "crack-aperture law of Table 2 (a_c0, m), which the paper determined against this "
-            "benchmark (Sect. 3.2) and which we kept unchanged; the full domain has a flaw at "
-            "the centre instead of the paper's half model; densities are scaled."
+            },
+            flux_mismatch=mean_sd(st.get("flux_mismatch"), 1, 2),
+            channels=mean_sd(st.get("channels"), 1, 4),
+            affine_factor=_f(lf and 2 * lf, 1, 3),
         )
-        return [" ".join(out)]
+        self.figure(figs.get("permeability"), "caption_permeability")
+
+    def hydraulic_fracture(self) -> None:
+        """Where hydraulic fracture is validated (the KGD stage of earlier versions is gone;
+        an old ``validation.json`` with a ``kgd`` entry renders without it)."""
+        self.section("hydraulic_fracture")
 
     def timings(self) -> None:
-        self.section("Timings and commands")
         st = self.r.get("stages", {})
-        self.table(
-            ["stage", "status", "wall time"],
-            [[k, v["status"], _f(v["wall_time"], 1, 3, "s")] for k, v in st.items()],
-        )
+        stages = [[k, v["status"], _f(v["wall_time"], 1, 3, "s")] for k, v in st.items()]
         runs = self.r.get("runs", {})
         groups: dict[tuple[str, str], list[dict]] = {}
         for key, v in runs.items():
@@ -1578,7 +917,7 @@ class Report:
         for (tag, test), vs in groups.items():
             walls = [v["wall_time"] for v in vs]
             steps = [v["steps"] for v in vs if v.get("steps")]
-            parts = [self._particles(tag, test, v) for v in vs]
+            parts = [self._particles(test) for v in vs]
             cost = [
                 v["wall_time"] * v["nprocs"] / (v["steps"] * n) * 1e6
                 for v, n in zip(vs, parts, strict=True)
@@ -1598,55 +937,24 @@ class Report:
                     f"{sum(v.get('lost_bond_warnings') or 0 for v in vs)}",
                 ]
             )
-        self.table(
-            [
-                "runs",
-                "test",
-                "count",
-                "ranks",
-                "steps (mean)",
-                "wall (mean)",
-                "wall (sum)",
-                "us per particle-step",
-                "lost-atom / lost-bond warnings",
-            ],
-            rows,
-        )
-        self.add(
-            "us per particle-step = wall time x ranks / (steps x particles), under the machine "
-            "load of the header (the runs share the cores with each other and with other work). "
-            "Lost-atom and lost-bond warnings: post-peak, disks ejected through the free sides "
-            "and broken joints stretched beyond the ghost cutoff are dropped with a warning "
-            "(the decks' `thermo_modify lost warn lost/bond warn`).",
-            "",
-            "Commands: `" + self.r.get("command", "") + "` runs `" + self.r.get("argv", "") + "`. "
-            "Each run directory holds `command.txt` with its `lmp` command line; to repeat a "
-            "test by hand, e.g. the calibrated UCS test on one specimen:",
-            "",
-            "```",
-            "fracnet specimen inputs/lab/ucs_specimen.toml -o run/ucs",
-            "fracnet lab ucs run/ucs -o run/ucs_test --material "
-            "inputs/materials/lac_du_bonnet_calibrated.toml",
-            "fracnet specimen inputs/lab/scb_specimen.toml -o run/square && "
-            "fracnet lab scb-cut run/square -o run/scb",
-            "fracnet lab scb run/scb -o run/scb_test --material "
-            "inputs/materials/lac_du_bonnet_calibrated.toml",
-            "```",
-            "",
-            "<details><summary>one lmp command line per ensemble and test</summary>",
-            "",
-        )
+        commands = []
         seen = set()
         for key, v in runs.items():
             tag = v.get("tag") or key.split("/")[0]
             if (tag, v["test"]) in seen:
                 continue
             seen.add((tag, v["test"]))
-            self.add(f"* {key}: `{v['command']}`")
-        self.add("", "</details>", "")
+            commands.append(f"* {key}: `{v['command']}`")
+        self.section(
+            "timings",
+            stages=_rows(stages),
+            runs=_rows(rows),
+            command=str(self.r.get("command", "")),
+            argv=str(self.r.get("argv", "")),
+            commands="\n".join(commands),
+        )
 
-    def _particles(self, tag: str, test: str, v: dict):
-        sp = self.r.get("specimens", {})
+    def _particles(self, test: str):
         kind = {
             "ucs": "ucs",
             "tension": "ucs",
@@ -1654,9 +962,7 @@ class Report:
             "scb": "scb",
             "permeability": "ucs",
         }.get(test)
-        if test == "kgd":
-            kind = v.get("specimen") or "kgd"
-        return _g(sp, kind, "particles")
+        return _g(self.r.get("specimens", {}), kind, "particles")
 
     def write(self) -> Path:
         figs = self.make_figures()
@@ -1672,18 +978,19 @@ class Report:
         self.calibration()
         self.open_points()
         self.permeability(figs)
-        if "kgd" in (self.r.get("stages_selected") or ["kgd"]):
-            self.kgd(figs)
-        else:
-            self.section("KGD hydraulic fracture")
-            self.add("*(stage skipped in this run: `--skip kgd`)*", "")
+        self.hydraulic_fracture()
         self.timings()
         errs = self.r.get("figure_errors")
         if errs:
-            self.add("Figures not produced: " + "; ".join(f"{k}: {v}" for k, v in errs.items()), "")
+            self.block("figure_errors", errors="; ".join(f"{k}: {v}" for k, v in errs.items()))
         self.report.parent.mkdir(parents=True, exist_ok=True)
         self.report.write_text("\n".join(self.lines).rstrip() + "\n")
         return self.report
+
+
+def _rows(rows: list[list[str]]) -> str:
+    """Markdown table rows (the header and the rule are the template's)."""
+    return "\n".join("| " + " | ".join(str(c) for c in row) + " |" for row in rows)
 
 
 def _fmt_load(load) -> str:
