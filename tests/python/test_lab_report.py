@@ -198,3 +198,23 @@ def test_recorded_paths_are_rebased_onto_the_new_output():
     assert moved["per_seed"][0]["parent"] == "validate_outer/x"  # another directory
     assert moved["runs"]["a"]["command"] == results["runs"]["a"]["command"]  # not a path
     assert moved["runs"]["a"]["steps"] == 3 and moved["status"] == "ok"
+
+
+def test_resume_keeps_the_recorded_runs_and_a_fresh_start_removes_them(tmp_path, monkeypatch):
+    """``--resume`` keeps OUT (the ensemble reuses the runs recorded there); without it the
+    validation starts from an empty OUT.  Validation.run and the report are stubbed: this is
+    about the work directory only (the reuse itself: test_lab_ensemble.py)."""
+    import fracnet.lab.report as report
+    from fracnet.lab import validate
+
+    seen = []
+    monkeypatch.setattr(validate.Validation, "run", lambda self: seen.append(self.out))
+    monkeypatch.setattr(report, "write_report", lambda *a, **k: None)
+    out = tmp_path / "out"
+    (out / "runs").mkdir(parents=True)
+    (out / "runs" / "job.json").write_text("{}")
+    args = ["--quick", "--out", str(out), "--report", str(tmp_path / "r.md")]
+    assert validate.main([*args, "--resume"]) == 0
+    assert (out / "runs" / "job.json").is_file() and seen == [out]
+    assert validate.main(args) == 0
+    assert not (out / "runs").exists() and (out / "validation.json").is_file()

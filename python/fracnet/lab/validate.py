@@ -8,6 +8,7 @@ quasi-static checks, permeability, and the generated report ``docs/validation.md
     python -m fracnet.lab.validate [--quick] [--np 1] [--jobs 2] [--seeds 5]
                                    [--only STAGE ...] [--skip STAGE ...] [--out validate_out]
                                    [--report docs/validation.md] [--img docs/img/validation]
+    python -m fracnet.lab.validate --resume ...         # go on after an interruption
     python -m fracnet.lab.validate --report-only [--out validate_out] [--report ...] [--img ...]
 
 Stages (each timed; a failing stage is reported and makes the exit status non-zero; names
@@ -37,7 +38,10 @@ then the report, figures and ``validation.json``.  ``lab``, ``convergence``, ``q
 and ``elastic`` share one pool of ``--jobs`` runs at a time (``--np`` ranks each; jobs x np
 should be the cores), which prints every finished run with the elapsed and remaining time.
 
-``--report-only`` runs nothing: it re-renders the report and its figures from
+``--resume`` keeps the work directory: every laboratory run recorded there whose inputs
+(test, material, settings, ranks, specimen and deck bytes) are unchanged is reused, so an
+interrupted validation goes on where it stopped (the report's wall time is then that of
+the resumed part; each run's own time is in its record).  ``--report-only`` runs nothing: it re-renders the report and its figures from
 ``OUT/validation.json`` and the run files under ``OUT`` (also after ``OUT`` was moved or
 copied: the recorded paths are rebased onto it).
 
@@ -625,6 +629,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--report", type=Path, default=REPO_ROOT / "docs" / "validation.md")
     parser.add_argument("--img", type=Path, default=REPO_ROOT / "docs" / "img" / "validation")
     parser.add_argument(
+        "--resume",
+        action="store_true",
+        help="keep OUT: every run recorded there with the same inputs is reused, not rerun",
+    )
+    parser.add_argument(
         "--report-only",
         action="store_true",
         help="run nothing: re-render the report from OUT/validation.json and the runs under OUT",
@@ -640,6 +649,7 @@ def main(argv: list[str] | None = None) -> int:
                 ("--seeds", args.seeds is not None),
                 ("--only", args.only is not None),
                 ("--skip", bool(args.skip)),
+                ("--resume", args.resume),
             )
             if is_set
         ]
@@ -655,9 +665,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.seeds is not None:
         plan = plan.with_seeds(args.seeds)
     stages = select_stages(args.only, args.skip)
-    if args.out.exists():
+    if args.out.exists() and not args.resume:
         shutil.rmtree(args.out)
-    args.out.mkdir(parents=True)
+    args.out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     v = Validation(plan, args.out, args.np, jobs, stages)
     v.results["machine"] = machine()
