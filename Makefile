@@ -99,9 +99,10 @@ bench: install
 # permeability; writes docs/validation.md and docs/img/validation/ (docs/lab.md).
 # QUICK=1: small specimens, few seeds, fast rates (minutes).  $(NP) runs at a time, one MPI
 # rank each; VALIDATE_ARGS="--skip elastic" or "--only lab" and so on for a subset,
-# VALIDATE_ARGS="--report-only" re-renders the report from validate_out/ (runs nothing).
+# VALIDATE_ARGS="--report-only" re-renders the report from validate_out/ (runs nothing);
+# RESUME=1 goes on after an interruption (runs recorded in validate_out/ are reused).
 validate: install
-	$(PY) -m fracnet.lab.validate $(if $(filter 1 yes true,$(QUICK)),--quick) --np 1 --jobs $(NP) $(VALIDATE_ARGS) --out validate_out
+	$(PY) -m fracnet.lab.validate $(if $(filter 1 yes true,$(QUICK)),--quick) $(if $(filter 1 yes true,$(RESUME)),--resume) --np 1 --jobs $(NP) $(VALIDATE_ARGS) --out validate_out
 
 # The hydraulic-fracture campaign (docs/hydraulics.md); finished runs in the work directory
 # are reused, so an interrupted campaign resumes.  QUICK=1: 10 x 10 cm specimens.

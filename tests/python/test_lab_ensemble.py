@@ -109,3 +109,29 @@ def test_make_specimens_refuses_a_cut_in_place_of_a_parent(tmp_path):
         (d / name).write_text("{}")
     with pytest.raises(ValueError, match="holds a cut specimen"):
         make_specimens("unused.toml", [0], tmp_path / "scb")
+
+
+def test_a_recorded_run_is_reused_only_while_its_inputs_are_unchanged(tmp_path):
+    """What ``validate --resume`` and the calibration rely on: the record of a finished job
+    is returned for the same job and ignored once the settings or the specimen change."""
+    import dataclasses
+
+    from fracnet.lab.ensemble import Job, JobResult, cached, record_job
+    from fracnet.lab.runner import LabSettings
+    from fracnet.materials import load_material
+
+    spec = tmp_path / "spec"
+    spec.mkdir()
+    (spec / "specimen.data").write_text("data 1\n")
+    out = tmp_path / "run"
+    out.mkdir()
+    job = Job("ucs/0", "ucs", spec, out, load_material(), LabSettings(platen=0.05))
+    assert cached(job) is None
+    record_job(job, JobResult("ucs/0", {"strength": 2.0e8}, 12.5, command="lmp", steps=100))
+    hit = cached(job)
+    assert hit is not None and hit.result == {"strength": 2.0e8} and hit.meta["cached"]
+    assert hit.wall_time == 12.5 and hit.steps == 100
+    slower = dataclasses.replace(job, settings=LabSettings(platen=0.025))
+    assert cached(slower) is None  # other settings: run again
+    (spec / "specimen.data").write_text("data 2\n")
+    assert cached(job) is None  # another specimen file: run again

@@ -41,7 +41,8 @@ should be the cores), which prints every finished run with the elapsed and remai
 ``--resume`` keeps the work directory: every laboratory run recorded there whose inputs
 (test, material, settings, ranks, specimen and deck bytes) are unchanged is reused, so an
 interrupted validation goes on where it stopped (the report's wall time is then that of
-the resumed part; each run's own time is in its record).  ``--report-only`` runs nothing: it re-renders the report and its figures from
+the resumed part; each run's own time is in its record).  ``--report-only`` runs nothing:
+it re-renders the report and its figures from
 ``OUT/validation.json`` and the run files under ``OUT`` (also after ``OUT`` was moved or
 copied: the recorded paths are rebased onto it).
 
