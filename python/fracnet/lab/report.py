@@ -595,9 +595,10 @@ class Report:
         )
         self.figure(figs.get("scb_curves"), "caption_scb_curves")
         for t in tags:
-            self.figure(
-                figs.get(f"{t}_scb_cracks"), "caption_scb_cracks", material=MATERIAL_LABELS[t]
-            )
+            if t != "table2":  # crack maps are drawn for the calibrated sets only
+                self.figure(
+                    figs.get(f"{t}_scb_cracks"), "caption_scb_cracks", material=MATERIAL_LABELS[t]
+                )
 
     def cracks(self, figs) -> None:
         keys = (
