@@ -16,7 +16,7 @@ import argparse
 import time
 from pathlib import Path
 
-from fracnet.repo import INPUTS, REPO_ROOT
+from fracnet.repo import DECK_CWD, INPUTS
 
 DECK = INPUTS / "case_A.in"
 
@@ -64,7 +64,7 @@ def main(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     progress = default_progress("demo", args.t_end)
     run_lammps(
-        DECK, nprocs=args.np, cwd=REPO_ROOT, variables=variables, log=None, timeout=3600,
+        DECK, nprocs=args.np, cwd=DECK_CWD, variables=variables, log=None, timeout=3600,
         progress=progress,
     )  # fmt: skip
     t_run = time.perf_counter() - t0

@@ -37,7 +37,7 @@ from fracnet.bench.timing import (
     time_lammps,
     time_python,
 )
-from fracnet.repo import REPO_ROOT
+from fracnet.repo import INPUTS
 
 VARIANTS = {"nofix": None, "every1": 1, "every10": 10}
 
@@ -339,8 +339,7 @@ def hydraulic(runs: Runs) -> dict:
     from fracnet.specimen.params import load_params
 
     s = runs.settings
-    root = REPO_ROOT
-    params = load_params(root / "inputs" / "lab" / "kgd_specimen.toml")
+    params = load_params(INPUTS / "lab" / "kgd_specimen.toml")
     if s.hydraulic_scale != 1.0:
         params = dataclasses.replace(
             params,

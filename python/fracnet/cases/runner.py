@@ -27,7 +27,7 @@ import time
 from pathlib import Path
 
 from fracnet.cases.setup import run_name
-from fracnet.repo import INPUTS, REPO_ROOT
+from fracnet.repo import DECK_CWD, INPUTS, REPO_ROOT
 
 QUICK_T_END = 0.01
 QUICK_VARIABLES = {"t_end": QUICK_T_END, "dump_dt": 1e-3, "restart_dt": 5e-3}
@@ -49,7 +49,7 @@ def run_one(case: str, specimen: int, run_dir: Path, nprocs: int, variables: dic
     t0 = time.perf_counter()
     # the deck's t_end (inputs/case_common.in) is the paper's when not given
     progress = default_progress(run_dir.name, float(var.get("t_end", CASE_T_END)))
-    run_lammps(deck, nprocs=nprocs, cwd=REPO_ROOT, variables=var, log=None, progress=progress)
+    run_lammps(deck, nprocs=nprocs, cwd=DECK_CWD, variables=var, log=None, progress=progress)
     wall = time.perf_counter() - t0
     (run_dir / "run_info.json").write_text(
         json.dumps(

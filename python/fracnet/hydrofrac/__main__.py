@@ -6,7 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from fracnet.hydrofrac.campaign import FULL, QUICK, REPO, Campaign
+from fracnet.hydrofrac.campaign import FULL, QUICK, Campaign
+from fracnet.repo import REPO_ROOT as REPO
 
 STAGES = (
     "intact_modulus", "steps_check", "coupling", "sneddon", "toughness", "kgd", "viscous",

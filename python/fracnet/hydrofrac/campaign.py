@@ -34,8 +34,7 @@ import numpy as np
 from fracnet.hydrofrac import measure as M
 from fracnet.hydrofrac.runner import FluidSettings, InjectionSettings, run_injection
 from fracnet.materials import CALIBRATED as MATERIAL
-from fracnet.repo import REPO_ROOT as REPO
-from fracnet.repo import git_commit
+from fracnet.repo import DECK_CWD, git_commit
 
 
 @dataclass(frozen=True)
@@ -165,7 +164,7 @@ class Campaign:
         d = self.out / "specimens" / name
         if (d / "network.txt").is_file() and name in self.specimens:
             return d
-        params = load_params(REPO / self.plan.kgd_preset)
+        params = load_params(DECK_CWD / self.plan.kgd_preset)
         flaw = params.flaws[0]
         if half_length is not None:
             flaw = dataclasses.replace(flaw, length=2 * half_length)
@@ -260,7 +259,7 @@ class Campaign:
 
         d = self.out / "specimens" / "ucs"
         if not (d / "specimen.data").is_file():
-            write_specimen(generate(load_params(REPO / self.plan.ucs_preset)), d, plots=False)
+            write_specimen(generate(load_params(DECK_CWD / self.plan.ucs_preset)), d, plots=False)
         run_dir = self.out / "runs" / "elastic"
         if not (run_dir / "curve.txt").is_file():
             run_lab_test(

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fracnet.hydrofrac.campaign import REPO
+from fracnet.repo import REPO_ROOT as REPO
 from fracnet.repo import git_commit
 
 IMG = "img/hydraulics"

@@ -70,7 +70,7 @@ from fracnet.lab.timestep import DT_FRACTION
 from fracnet.lammps_log import first_error, read_log
 from fracnet.materials import CALIBRATED, CALIBRATED_SHEAR, DEFAULT_MATERIAL, load_material
 from fracnet.paper import K_IC, TARGETS
-from fracnet.repo import REPO_ROOT, git_commit
+from fracnet.repo import DECK_CWD, REPO_ROOT, git_commit
 
 
 @dataclasses.dataclass(frozen=True)
@@ -643,7 +643,7 @@ def kgd_stage(v: Validation) -> None:
         write_specimen(spec, d, plots=False)
         s = spec.summary
         info[key] = {
-            "preset": str(path.relative_to(REPO_ROOT)),
+            "preset": str(path.relative_to(DECK_CWD)),
             "width": spec.params.width,
             "height": spec.params.height,
             "particles": s["particles"]["count"],
