@@ -26,8 +26,9 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "bench": ("fracnet.bench.cli", "performance figures (make bench): tables and results.json"),
 }
 
-#: subcommands whose LAMMPS runs print progress lines (fracnet.run.Progress): hour-long jobs
-LONG_RUNS = frozenset({"demo", "lab", "calibrate", "case", "bench", "lattice-example"})
+#: subcommands that print progress lines (fracnet.progress): hour-long LAMMPS runs, long
+#: loops (the calibration's evaluations, ensembles of runs, the frames of an analysis)
+LONG_RUNS = frozenset({"demo", "lab", "calibrate", "case", "bench", "lattice-example", "analyse"})
 
 
 def build_parser() -> argparse.ArgumentParser:

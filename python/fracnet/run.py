@@ -20,6 +20,8 @@ from queue import Empty, Queue
 from typing import TextIO
 
 from fracnet.lammps_log import ThermoStream, first_error
+from fracnet.progress import duration, progress_settings
+from fracnet.progress import show_progress as show_progress  # the drivers' switch, kept here
 
 #: MPICH busy-polls while a rank waits for a message; with more ranks than free cores (an
 #: oversubscribed or shared machine) that starves the rank being waited for.  Throttled
@@ -129,7 +131,7 @@ class Progress:
         self._last = now
         if not self._fresh:
             step = f"last step {int(self._row['Step'])}" if "Step" in self._row else "no thermo yet"
-            self._emit(f"running {_duration(elapsed)}, {step}")
+            self._emit(f"running {duration(elapsed)}, {step}")
             return
         self._fresh = False
         parts = [f"step {int(self._row.get('Step', 0))}"]
@@ -141,42 +143,23 @@ class Progress:
             parts.append(done)
         left = self._row.get("CPULeft")
         if left is not None:
-            parts.append(f"{_duration(left)} left")
+            parts.append(f"{duration(left)} left")
         elif t is not None and self.end_time and self._first_sim is not None:
             t0_wall, t0_sim = self._first_sim
             if t > t0_sim and now > t0_wall:
                 rate = (t - t0_sim) / (now - t0_wall)
-                parts.append(f"~{_duration(max(self.end_time - t, 0) / rate)} left")
-        parts.append(f"elapsed {_duration(elapsed)}")
+                parts.append(f"~{duration(max(self.end_time - t, 0) / rate)} left")
+        parts.append(f"elapsed {duration(elapsed)}")
         self._emit(", ".join(parts))
 
 
-def _duration(seconds: float) -> str:
-    if seconds < 120:
-        return f"{seconds:.0f} s"
-    if seconds < 7200:
-        return f"{seconds / 60:.1f} min"
-    return f"{seconds / 3600:.1f} h"
-
-
-#: progress of every run_lammps() without an explicit ``progress`` (see :func:`show_progress`)
-_PROGRESS_DEFAULT: dict[str, object] = {"enabled": False, "every": 20.0}
-
-
-def show_progress(enabled: bool = True, every: float = 20.0) -> None:
-    """Make :func:`run_lammps` print :class:`Progress` lines by default (the drivers' choice:
-    ``fracnet demo``, ``case run``, ``lab``, ``calibrate``, ``bench`` and the validation)."""
-    if not every > 0:
-        raise ValueError(f"every: must be > 0, got {every}")
-    _PROGRESS_DEFAULT.update(enabled=enabled, every=every)
-
-
 def default_progress(label: str, end_time: float | None = None) -> Progress | None:
-    """The :class:`Progress` of a run when :func:`show_progress` turned progress on, else
-    ``None`` (for drivers that know the run's end time better than its variables say)."""
-    if not _PROGRESS_DEFAULT["enabled"]:
+    """The :class:`Progress` of a run when :func:`fracnet.progress.show_progress` turned
+    progress on, else ``None`` (for drivers that know the run's end time better than its
+    variables say)."""
+    enabled, every = progress_settings()
+    if not enabled:
         return None
-    every = float(_PROGRESS_DEFAULT["every"])  # type: ignore[arg-type]
     return Progress(label=label, end_time=end_time, every=every)
 
 

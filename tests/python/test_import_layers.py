@@ -6,7 +6,7 @@ Every ``import`` and ``from ... import`` of every module of ``python/fracnet`` a
 function is still a dependency).  The layers, lowest first (docs/architecture.md):
 
 0. ``fracnet`` (the package itself), ``errors``, ``repo``, ``paper``, ``plugin``,
-   ``lammps_log``: no fracnet imports but each other's
+   ``lammps_log``, ``progress``: no fracnet imports
 1. ``materials``, ``run``
 2. ``bonds``, ``decks``: LAMMPS command text
 3. ``network``: the pore-network format and extraction
@@ -32,7 +32,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("fracnet", "fracnet.errors", "fracnet.repo", "fracnet.paper", "fracnet.plugin",
-     "fracnet.lammps_log"),
+     "fracnet.lammps_log", "fracnet.progress"),
     ("fracnet.materials", "fracnet.run"),
     ("fracnet.bonds", "fracnet.decks"),
     ("fracnet.network",),

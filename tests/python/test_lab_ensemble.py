@@ -109,3 +109,31 @@ def test_make_specimens_refuses_a_cut_in_place_of_a_parent(tmp_path):
         (d / name).write_text("{}")
     with pytest.raises(ValueError, match="holds a cut specimen"):
         make_specimens("unused.toml", [0], tmp_path / "scb")
+
+
+def test_run_jobs_prints_a_progress_line_per_finished_run(tmp_path, monkeypatch):
+    """Each finished run: its result, done/total, remaining and elapsed time
+    (fracnet.progress.LoopProgress); a reused recorded run is marked and costs no time."""
+    from fracnet.lab import ensemble
+    from fracnet.lab.runner import LabSettings
+    from fracnet.materials import load_material
+
+    def fake_run_one(job, reuse=True):
+        meta = {"cached": True} if job.key.endswith("s1") else {}
+        return ensemble.JobResult(job.key, {"strength": 150e6}, 12.0, meta=meta)
+
+    monkeypatch.setattr(ensemble, "run_one", fake_run_one)
+    monkeypatch.setattr(ensemble.Job, "weight", lambda self: 1.0)
+    jobs = [
+        ensemble.Job(f"ucs/s{k}", "ucs", tmp_path, tmp_path, load_material(), LabSettings(),
+                     label=f"ucs s{k}")
+        for k in range(2)
+    ]  # fmt: skip
+    lines: list[str] = []
+    results = ensemble.run_jobs(jobs, 1, stage="lab", log=lines.append)
+    assert list(results) == ["ucs/s0", "ucs/s1"]
+    assert len(lines) == 2
+    assert lines[0].startswith("   [lab] 1/2 (50 %) ucs s")
+    assert "strength 150.00 MPa (12 s)" in lines[0] and "elapsed" in lines[0]
+    assert "[recorded run reused]" in "".join(lines)
+    assert lines[1].startswith("   [lab] 2/2 (100 %)") and ", done in " in lines[1]

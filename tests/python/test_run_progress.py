@@ -129,7 +129,9 @@ def test_failure_names_the_error_line(fake_lmp, tmp_path):
 
 
 def test_show_progress_sets_the_default_and_checks_every(monkeypatch):
-    monkeypatch.setattr(run, "_PROGRESS_DEFAULT", {"enabled": False, "every": 20.0})
+    from fracnet import progress
+
+    monkeypatch.setattr(progress, "_SETTINGS", {"enabled": False, "every": 20.0})
     assert run._default_progress("in.x", None, {"t_end": 0.28}) is None
     run.show_progress(every=10.0)
     p = run._default_progress("inputs/case_A.in", "/tmp", {"t_end": "0.28"})

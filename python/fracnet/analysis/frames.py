@@ -12,8 +12,10 @@ when ``comm`` is passed, so serial use never initialises MPI.
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any, TypeVar
+
+from fracnet.progress import track
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -59,6 +61,7 @@ def map_frames(
     comm: Any = None,
     use_mpi: bool | None = None,
     broadcast: bool = False,
+    progress: str | None = None,
 ) -> list[R] | None:
     """``[func(item) for item in items]``, the items split across MPI ranks.
 
@@ -74,6 +77,9 @@ def map_frames(
         Force (``True``) or forbid (``False``) MPI; default: detect the launcher.
     broadcast : bool
         Return the full list on every rank (default: rank 0 only, others get ``None``).
+    progress : str, optional
+        Label of progress lines over the items (:func:`fracnet.progress.track`, shown when
+        a driver turned progress on); under MPI rank 0 shows its own block.
 
     Returns
     -------
@@ -84,11 +90,12 @@ def map_frames(
     if comm is None:
         comm = world_comm(use_mpi)
     if comm is None or comm.Get_size() == 1:
-        return [func(item) for item in items]
+        return [func(item) for item in _tracked(items, progress)]
     rank, size = comm.Get_rank(), comm.Get_size()
     mine = block_range(len(items), rank, size)
     local: list[tuple[str, Any]] = []
-    for k in mine:
+    label = None if progress is None or rank != 0 else f"{progress}, rank 0 of {size}"
+    for k in _tracked(mine, label):
         try:
             local.append(("ok", func(items[k])))
         except Exception as exc:  # report on rank 0 instead of hanging the others
@@ -110,6 +117,10 @@ def map_frames(
     if broadcast:
         return comm.bcast(result, root=0)
     return result
+
+
+def _tracked(items: Sequence[T], label: str | None) -> Iterable[T]:
+    return items if label is None else track(items, label, len(items))
 
 
 def is_root(comm: Any = None, use_mpi: bool | None = None) -> bool:

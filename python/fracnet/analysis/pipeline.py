@@ -22,6 +22,8 @@ from typing import Any
 
 import numpy as np
 
+from fracnet.progress import track
+
 from . import schema
 from .dumps import (
     DumpFrame,
@@ -411,7 +413,10 @@ def analyse_run(
     refs = run.particle_refs[::every]
     if run.particle_refs and refs[-1] != run.particle_refs[-1]:
         refs.append(run.particle_refs[-1])
-    series = map_frames(functools.partial(frame_measures, run=run), refs, comm=comm)
+    series = map_frames(
+        functools.partial(frame_measures, run=run), refs, comm=comm,
+        progress=f"analyse {run.directory.name}: frames",
+    )  # fmt: skip
     if not is_root(comm):
         return None
 
@@ -802,7 +807,7 @@ def _write_vtk(run: Run, directory: Path, refs: list[FrameRef], skipped: dict) -
         for name in ("particles", "bonds", "cracks", "pores", "channels")
     }
     used = set()
-    for ref in refs:
+    for ref in track(refs, f"analyse {run.directory.name}: VTK frames"):
         frame = read_frame(ref)
         t = frame_time(frame, run)
         p = particles_of(frame, run.config)

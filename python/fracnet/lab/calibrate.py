@@ -55,6 +55,7 @@ import numpy as np
 
 from fracnet.materials import Material, load_material
 from fracnet.paper import DERIVED, TARGETS
+from fracnet.progress import LoopProgress, duration
 from fracnet.repo import git_commit
 
 #: The targets the knobs are fitted to (log scale except nu).
@@ -298,16 +299,18 @@ def calibrate(
         raise ValueError(f"jacobian: must be {len(targets)} x 4, got {jac.shape}")
     scale = _scale(targets)
     history: list[Evaluation] = []
+    # at most 1 + max_iterations evaluations: the remaining time is an upper bound
+    progress = LoopProgress("calibration", 1 + max_iterations, write=log)
 
     def run(k: Knobs) -> np.ndarray:
         t0 = time.perf_counter()
         values = evaluate(k)
         ev = Evaluation("ensemble", k, values, time.perf_counter() - t0)
         history.append(ev)
-        log(
-            f"[{len(history)}] {dataclasses.asdict(k)} -> "
+        progress.step(
+            note=f"{dataclasses.asdict(k)} -> "
             + ", ".join(f"{n} {values[n]:.4g}" for n in targets)
-            + f" ({ev.wall_time:.0f} s)"
+            + f" ({duration(ev.wall_time)})"
         )
         return _residual(values, tg, targets) / scale
 
@@ -317,6 +320,7 @@ def calibrate(
     best = (float(np.max(np.abs(f))), knobs)
     for _ in range(max_iterations):
         if converged(history[-1].values, band_fraction, targets):
+            progress.close("converged")
             break
         dx = -np.linalg.lstsq(js, f, rcond=None)[0]
         dx *= min(1.0, 1.0 / float(np.max(np.abs(dx))))  # at most a factor e per knob
@@ -329,6 +333,7 @@ def calibrate(
         score = float(np.max(np.abs(f)))
         if score < best[0]:
             best = (score, k_new)
+    progress.close()
     return best[1], history
 
 

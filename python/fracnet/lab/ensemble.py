@@ -6,8 +6,10 @@ Every laboratory figure of ``make validate`` and every calibration evaluation is
 * :func:`make_specimens` generates the specimens of a preset for several seeds (in
   parallel worker processes) and derives the Brazilian disks and SCB half disks;
 * :func:`run_jobs` runs laboratory jobs (one ``lmp`` each) on ``workers`` threads, so that
-  ``workers x ranks`` fills the cores, printing progress (which test, which specimen,
-  elapsed and remaining time);
+  ``workers x ranks`` fills the cores, printing a progress line per finished run (which
+  test, which specimen, its result, done/total, remaining and elapsed time:
+  :class:`fracnet.progress.LoopProgress`, the remaining time from the runs' a-priori
+  weights);
 * :func:`summary`, :func:`paired_change`: mean, s.d., standard error; the relative change
   of paired runs (same specimens, one setting changed) with its standard error.
 """
@@ -26,6 +28,7 @@ import numpy as np
 
 from fracnet.lab.runner import LabSettings
 from fracnet.materials import Material
+from fracnet.progress import LoopProgress, duration
 
 
 # ------------------------------------------------------------------ statistics
@@ -141,15 +144,16 @@ def make_specimens(
         else:
             todo.append((str(preset), int(seed), str(d), plots and seed == seeds[0]))
     if todo:
-        t0 = time.perf_counter()
+        progress = LoopProgress(
+            f"specimens {Path(preset).name}", len(todo), write=lambda line: log(f"   {line}")
+        )
         with ProcessPoolExecutor(max_workers=max(1, min(workers, len(todo)))) as pool:
             for res in pool.map(_generate, *zip(*todo, strict=True)):
                 Path(res["directory"], "ensemble.json").write_text(json.dumps(res, indent=1))
                 done[res["seed"]] = res
-                log(
-                    f"   specimen {Path(preset).name} seed {res['seed']}: {res['particles']} "
-                    f"particles ({res['wall_time']:.0f} s; "
-                    f"elapsed {time.perf_counter() - t0:.0f} s)"
+                progress.step(
+                    note=f"seed {res['seed']}: {res['particles']} particles "
+                    f"({duration(res['wall_time'])})"
                 )
     return [done[int(s)] for s in seeds]
 
@@ -229,49 +233,6 @@ class JobResult:
     steps: int | None = None
     nprocs: int = 1
     meta: dict = field(default_factory=dict)
-
-
-def _fmt_time(seconds: float) -> str:
-    if not math.isfinite(seconds):
-        return "?"
-    return f"{seconds / 60:.1f} min" if seconds >= 90 else f"{seconds:.0f} s"
-
-
-class Progress:
-    """Elapsed and remaining time of a set of jobs, from their a-priori weights rescaled by
-    the wall time of the finished ones (per test, else overall)."""
-
-    def __init__(self, jobs: Sequence[Job], workers: int, stage: str, log=print):
-        self.weights = {j.key: j.weight() for j in jobs}
-        self.tests = {j.key: j.test for j in jobs}
-        self.workers = max(1, workers)
-        self.stage = stage
-        self.log = log
-        self.t0 = time.perf_counter()
-        self.done: dict[str, float] = {}
-        self.total = len(jobs)
-
-    def rate(self, test: str) -> float:
-        keys = [k for k in self.done if self.tests[k] == test] or list(self.done)
-        if not keys:
-            return math.nan
-        return sum(self.done[k] for k in keys) / sum(self.weights[k] for k in keys)
-
-    def remaining(self) -> float:
-        left = [k for k in self.weights if k not in self.done]
-        if not left:
-            return 0.0
-        if not self.done:
-            return math.nan
-        return sum(self.weights[k] * self.rate(self.tests[k]) for k in left) / self.workers
-
-    def finished(self, job: Job, wall: float, text: str) -> None:
-        self.done[job.key] = wall
-        self.log(
-            f"   [{self.stage} {len(self.done)}/{self.total}] {job.label or job.key}: {text} "
-            f"({_fmt_time(wall)}) | {self.stage}: elapsed "
-            f"{_fmt_time(time.perf_counter() - self.t0)}, remaining ~{_fmt_time(self.remaining())}"
-        )
 
 
 def _describe(test: str, res: dict) -> str:
@@ -392,16 +353,20 @@ def run_jobs(
 ) -> dict[str, JobResult]:
     """Run ``jobs`` on ``workers`` threads (each job one ``lmp`` of ``job.nprocs`` ranks).
 
-    Longest a-priori jobs start first; every finished job prints a progress line; with
-    ``reuse``, jobs recorded as done in their directories (:func:`cached`) are not rerun.
+    Longest a-priori jobs start first; every finished job prints a progress line through
+    ``log`` (its result, done/total, remaining and elapsed time); with ``reuse``, jobs
+    recorded as done in their directories (:func:`cached`) are not rerun.
     """
     keys = [j.key for j in jobs]
     if len(set(keys)) != len(keys):
         raise ValueError("jobs: keys must be unique")
     if workers < 1:
         raise ValueError(f"workers: must be >= 1, got {workers}")
-    progress = Progress(jobs, workers, stage, log)
-    order = sorted(jobs, key=lambda j: -progress.weights[j.key])
+    weights = {j.key: j.weight() for j in jobs}
+    progress = LoopProgress(
+        stage, len(jobs), total_weight=sum(weights.values()), write=lambda line: log(f"   {line}")
+    )
+    order = sorted(jobs, key=lambda j: -weights[j.key])
     out: dict[str, JobResult] = {}
     with ThreadPoolExecutor(max_workers=workers) as pool:
         futures = {pool.submit(run_one, j, reuse): j for j in order}
@@ -410,9 +375,14 @@ def run_jobs(
             r = fut.result()
             out[job.key] = r
             text = f"FAILED {r.error}" if r.error else _describe(job.test, r.result)
-            if r.meta.get("cached"):
+            cached_run = bool(r.meta.get("cached"))
+            if cached_run:
                 text += " [recorded run reused]"
-            progress.finished(job, r.wall_time, text)
+            # a reused run took no time now: it must not make the rest look fast
+            progress.step(
+                weight=weights[job.key], timed=not cached_run,
+                note=f"{job.label or job.key}: {text} ({duration(r.wall_time)})",
+            )  # fmt: skip
     return {k: out[k] for k in keys}
 
 
