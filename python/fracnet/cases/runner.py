@@ -33,7 +33,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from fracnet.cases.setup import run_name
-from fracnet.repo import INPUTS, REPO_ROOT
+from fracnet.repo import DECK_CWD, INPUTS, REPO_ROOT
 
 QUICK_T_END = 0.02
 QUICK_VARIABLES = {"t_end": QUICK_T_END, "dump_dt": 2e-3, "restart_dt": 1e-2}
@@ -96,6 +96,7 @@ def run_one(run: CaseRun, run_dir: Path, nprocs: int, variables: dict) -> float:
     from fracnet.paper import CASE_T_END
     from fracnet.run import default_progress, run_lammps
 
+    run_dir = Path(run_dir).resolve()  # the deck runs from DECK_CWD, not from here
     run_dir.mkdir(parents=True, exist_ok=True)
     deck = INPUTS / f"case_{run.case}.in"
     request = _request(run, nprocs, variables)
@@ -106,7 +107,7 @@ def run_one(run: CaseRun, run_dir: Path, nprocs: int, variables: dict) -> float:
     t0 = time.perf_counter()
     # the deck's t_end (inputs/case_common.in) is the paper's when not given
     progress = default_progress(run.name, float(var.get("t_end", CASE_T_END)))
-    run_lammps(deck, nprocs=nprocs, cwd=REPO_ROOT, variables=var, log=None, progress=progress)
+    run_lammps(deck, nprocs=nprocs, cwd=DECK_CWD, variables=var, log=None, progress=progress)
     wall = time.perf_counter() - t0
     record = {**request, "nprocs": nprocs, "wall_seconds": wall, "resumed": state == "resume"}
     (run_dir / RUN_INFO).write_text(json.dumps(record, indent=1) + "\n")
