@@ -123,7 +123,8 @@ def test_settings_write_the_fluid_keywords_and_refuse_nonsense():
     f = FluidSettings(viscosity=0.1, a_res=3e-6, every=5)
     words = f.keywords(mat)
     assert words.startswith("model mass viscosity")
-    assert "crack residual 3e-06 1 every 5" in words and "viscosity 0.1" in words
+    assert "crack residual 3e-06 1 every 5" in words and "viscosity 0.1 " in words
+    assert words.split().count("viscosity") == 1 and words.split().count("crack") == 1
     assert "expansion" not in words  # the mass model's area is geometric (m = 1)
     assert "expansion 1.2" in FluidSettings(model="paper", crack="paper").keywords(mat)
     for bad, field in (

@@ -12,7 +12,7 @@ import json
 import math
 import shlex
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 from fracnet.materials import Material, scaled_material
@@ -80,9 +80,10 @@ class FluidSettings:
         from fracnet.decks import fluid_options
 
         residual = (self.a_res, self.multiplier) if self.crack == "residual" else None
+        if self.viscosity is not None:  # the override in place of the material's: one keyword
+            hydraulic = replace(material.hydraulic, viscosity=self.viscosity)
+            material = replace(material, hydraulic=hydraulic)
         words = fluid_options(material, self.model, residual)
-        if self.viscosity is not None:
-            words += f" viscosity {self.viscosity:.10g}"
         words += f" every {self.every}"
         return (words + " " + self.extra).strip()
 
