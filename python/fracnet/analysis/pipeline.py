@@ -276,7 +276,9 @@ def _flaw_pores(run: Run) -> list[np.ndarray]:
     return [run.network.sets[n] for n in names]
 
 
-def _pore_centres(run: Run, particles: Particles, timestep: int) -> np.ndarray:
+def pore_centres_at(run: Run, particles: Particles, timestep: int) -> np.ndarray:
+    """Pore centres (row p - 1 for pore p) at a frame: the pores dump's when it has them
+    all, else the ring means of ``particles`` (:func:`fracnet.analysis.poregeom.pore_centres`)."""
     from .poregeom import pore_centres
 
     ref = run.pore_refs.get(timestep)
@@ -327,7 +329,6 @@ def frame_measures(ref: FrameRef, run: Run) -> dict[str, Any]:
     """Time-series measures at one particle frame: crack counts, E_glob, flow path."""
     from .cracks import count_cracks
     from .efficiency import crack_graph
-    from .flowpath import injection_pore, shortest_flow_path
     from .poregeom import broken_channels
 
     frame = read_frame(ref)
@@ -339,7 +340,7 @@ def frame_measures(ref: FrameRef, run: Run) -> dict[str, Any]:
     if run.network is None:
         return out
     particles = particles_of(frame, run.config)
-    centres = _pore_centres(run, particles, frame.timestep)
+    centres = pore_centres_at(run, particles, frame.timestep)
     ch = run.network.channels
     if run.breaks is not None:
         done = run.breaks["time"] <= t
@@ -357,11 +358,9 @@ def frame_measures(ref: FrameRef, run: Run) -> dict[str, Any]:
             "n_vertices": eff.n_vertices,
             "n_edges": eff.n_edges,
         }
-    aperture = _channel_values(run, frame.timestep, "aperture")
-    if aperture is not None and len(run.config["analysis"]["injection_sets"]) >= 2:
-        flaws = _flaw_pores(run)
-        source, target = (injection_pore(centres, s) for s in flaws[:2])
-        path = shortest_flow_path(centres, ch[:, 2], ch[:, 3], aperture, source, target)
+    found = flow_path_at(run, centres, frame.timestep)
+    if found is not None:
+        source, target, path = found
         out["flow_path"] = {
             "source": source,
             "target": target,
@@ -372,6 +371,21 @@ def frame_measures(ref: FrameRef, run: Run) -> dict[str, Any]:
             "weight": path.weight,
         }
     return out
+
+
+def flow_path_at(run: Run, centres: np.ndarray, timestep: int) -> tuple[int, int, Any] | None:
+    """The Dijkstra flow path (weight l / k, Eq. 28) between the injection pores of the first
+    two flaw sets at one frame: ``(source, target, FlowPath)``; ``None`` without the
+    channels' apertures at ``timestep`` or without two flaw sets."""
+    from .flowpath import injection_pore, shortest_flow_path
+
+    aperture = _channel_values(run, timestep, "aperture")
+    if aperture is None or len(run.config["analysis"]["injection_sets"]) < 2:
+        return None
+    flaws = _flaw_pores(run)
+    source, target = (injection_pore(centres, s) for s in flaws[:2])
+    ch = run.network.channels
+    return source, target, shortest_flow_path(centres, ch[:, 2], ch[:, 3], aperture, source, target)
 
 
 # --------------------------------------------------------------------------------------
@@ -468,7 +482,9 @@ def analyse_run(
             if key in final:
                 summary[key] = final[key]
     if figures:
-        summary["figures"] = _figures(run, out, series, segments, last_particles, refs, skipped)
+        summary["figures"] = _figures(
+            run, out, series, segments, last_particles, refs, skipped, summary.get("rose")
+        )
         if thermo is not None and "p_max" in thermo:
             _pressure_history_figure(run, thermo, out, summary["figures"])
     if vtk:
@@ -623,33 +639,50 @@ def centre_line_orientation(breaks: dict[str, np.ndarray], particles: Particles)
     return crack_orientation(d / np.hypot(d[:, 0], d[:, 1])[:, None])
 
 
-def _rose_summary(
-    run: Run, segments: np.ndarray, particles: Particles | None = None
-) -> dict[str, Any]:
-    from .cracks import rose_histogram, segment_orientation
+def rose_angles(
+    run: Run,
+    breaks: dict[str, np.ndarray],
+    segments: np.ndarray,
+    particles: Particles | None = None,
+) -> tuple[np.ndarray, str]:
+    """Orientation of each crack of ``breaks`` (degrees in [0, 180)) in the reading of
+    ``analysis.rose_orientation``, and the reading used: ``centres`` (the paper's, from the
+    centres in ``particles``), else the recorded ``angle``, else the ``segments``. A
+    fallback is noted in ``run.warnings``."""
+    from .cracks import segment_orientation
 
-    bin_deg = float(run.config["analysis"]["rose_bin_deg"])
     reading = run.config["analysis"].get("rose_orientation", "centres")
     if reading not in ROSE_ORIENTATIONS:
         raise ValueError(
             f"analysis.rose_orientation: must be one of {ROSE_ORIENTATIONS}, got {reading!r}"
         )
     angles, used, why = None, "", "no particle frame"
-    if reading == "centres" and run.breaks is not None and particles is not None:
+    if reading == "centres" and particles is not None:
         try:
-            angles, used = centre_line_orientation(run.breaks, particles), "centres"
+            angles, used = centre_line_orientation(breaks, particles), "centres"
         except ValueError as exc:  # a crack's atom not in the frame
             why = str(exc)
-    if angles is None and run.breaks is not None and "angle" in run.breaks:
-        angles = np.mod(run.breaks["angle"].astype(float), 180.0)  # recorded at the break
+    if angles is None and "angle" in breaks:
+        angles = np.mod(breaks["angle"].astype(float), 180.0)  # recorded at the break
         used = "recorded"
     if angles is None:
         angles, used = segment_orientation(segments), "segments"
     if used != reading:
-        run.warnings.append(
-            f"rose: orientation read as {used!r} (asked {reading!r}: "
-            + (f"{why})" if reading == "centres" else "no recorded angle)")
+        note = f"rose: orientation read as {used!r} (asked {reading!r}: " + (
+            f"{why})" if reading == "centres" else "no recorded angle)"
         )
+        if note not in run.warnings:
+            run.warnings.append(note)
+    return angles, used
+
+
+def _rose_summary(
+    run: Run, segments: np.ndarray, particles: Particles | None = None
+) -> dict[str, Any]:
+    from .cracks import rose_histogram
+
+    bin_deg = float(run.config["analysis"]["rose_bin_deg"])
+    angles, used = rose_angles(run, run.breaks, segments, particles)
     counts, edges = rose_histogram(angles, bin_deg)
     return {
         "bin_deg": bin_deg,
@@ -678,7 +711,7 @@ def _specimen_extent(ax, particles: Particles | None) -> None:
     ax.set_ylim((particles.xy[:, 1] - r).min(), (particles.xy[:, 1] + r).max())
 
 
-def _figures(run, out, series, segments, particles, refs, skipped) -> list[str]:
+def _figures(run, out, series, segments, particles, refs, skipped, rose=None) -> list[str]:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -686,7 +719,7 @@ def _figures(run, out, series, segments, particles, refs, skipped) -> list[str]:
 
     from .cracks import plot_cracks, plot_rose
     from .efficiency import crack_graph, plot_crack_graph
-    from .flowpath import injection_pore, plot_flow_path, shortest_flow_path
+    from .flowpath import plot_flow_path
     from .forcechains import plot_force_chains
     from .poregeom import AtomLookup, broken_channels, pore_polygons
     from .pressure import plot_pressure_field
@@ -720,13 +753,14 @@ def _figures(run, out, series, segments, particles, refs, skipped) -> list[str]:
         ax.set_title("cracks by kind and mode; flaws black")
         _save(fig, out / "cracks.png", figures)
         fig, ax = plt.subplots(figsize=(4.5, 4.5), subplot_kw={"projection": "polar"})
-        rose = _rose_summary(run, segments)
+        # the summary's rose (the paper's reading, from the first frame's centres)
+        rose = rose or _rose_summary(run, segments)
         plot_rose(ax, rose["counts"], rose["edges_deg"], title="crack orientation")
         _save(fig, out / "rose.png", figures)
     if run.network is None or particles is None:
         return figures
     timestep = refs[-1].timestep
-    centres = _pore_centres(run, particles, timestep)
+    centres = pore_centres_at(run, particles, timestep)
     pref = run.pore_refs.get(timestep)
     if pref is not None:
         rec = schema.canonical(read_frame(pref).data, "pores", run.config, pref.path)
@@ -744,12 +778,10 @@ def _figures(run, out, series, segments, particles, refs, skipped) -> list[str]:
             _save(fig, out / "pressure.png", figures)
     else:
         skipped["pressure_figure"] = f"no pores frame at step {timestep}"
-    aperture = _channel_values(run, timestep, "aperture")
     ch = run.network.channels
-    if aperture is not None and len(run.config["analysis"]["injection_sets"]) >= 2:
-        flaws = _flaw_pores(run)
-        source, target = (injection_pore(centres, s) for s in flaws[:2])
-        path = shortest_flow_path(centres, ch[:, 2], ch[:, 3], aperture, source, target)
+    found = flow_path_at(run, centres, timestep)
+    if found is not None:
+        path = found[2]
         fig, ax = plt.subplots(figsize=(5, 5))
         if segments is not None and len(segments):
             plot_cracks(ax, segments, b["mode"], b["kind"], legend=False)
@@ -856,7 +888,7 @@ def _write_vtk(run: Run, directory: Path, refs: list[FrameRef], skipped: dict) -
                         cell[k] = np.asarray(rec[k], dtype=float)[order]
             series["pores"].write(polygons_mesh(p.xy, rings, cell), t)
             used.add("pores")
-            centres = _pore_centres(run, p, ref.timestep)
+            centres = pore_centres_at(run, p, ref.timestep)
             ch = run.network.channels
             inner = np.flatnonzero((ch[:, 2] > 0) & (ch[:, 3] > 0))
             cdata = {"channel": inner + 1}
