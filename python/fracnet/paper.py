@@ -44,3 +44,25 @@ CASES = {
 }
 #: Times the paper reports crack counts at (s).
 REPORT_TIMES = (0.1, CASE_T_END)
+
+#: Fig. 17 (crack number against time) as the text reads it (Sect. 4.2): case A grows
+#: fastest; its cracks "start to coalesce at about 0.10 s", when those of B and C "merely
+#: began to grow near the flaws".  The figure's counts are not printed in the text.
+FIG17 = {"fastest": "A", "coalescence_A": CASES["A"]["coalescence"], "compare_time": 0.10}
+#: Fig. 19 (crack orientation at 0.28 s, 15-degree bins over 0-360 degrees, Sect. 4.2): "the
+#: orientation of most cracks falls in the area about 15-90 and 195-270 degrees" for A (the
+#: two lobes of one axial range, 15-90 modulo 180); C's cracks "are concentrated on the
+#: orientation of 120 and 310 degrees"; B and C "have a concentrated crack orientation".
+FIG19 = {
+    "bin_deg": 15.0,
+    "time": CASE_T_END,
+    "A_range_deg": (15.0, 90.0),
+    "C_peaks_deg": (120.0, 310.0),
+}
+#: Fig. 22 (Dijkstra flow path between the flaw centres, Sect. 4.3): vertices 36 / 36 / 67
+#: (:data:`CASES`); "the geometrical tortuosity for case C is conspicuously higher" (no
+#: value printed).
+FIG22 = {"highest_tortuosity": "C"}
+#: Sect. 5 / Fig. 25: on specimens 1 and 2 "the scenario with two aligned initial flaws
+#: still shows the fastest propagation rate of crack".
+FIG25 = {"fastest": "A", "specimens": (1, 2)}

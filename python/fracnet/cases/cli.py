@@ -6,6 +6,7 @@
     fracnet case run A B C [--np 1] [--jobs 2] [--specimens 0 1 2] [--seeds 3] [--quick]
     fracnet case summary out/cases/case_A out/cases/case_B ... --out out/cases
     fracnet case resume out/cases/case_A        # called by the deck with -var resume 1
+    fracnet case report out/cases [--docs docs/cases.md] [--img docs/img/cases]
 """
 
 from __future__ import annotations
@@ -68,6 +69,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     m.add_argument("--out", type=Path, required=True, help="where summary.md/json go")
     m.add_argument("--title", default=None)
 
+    e = sub.add_parser(
+        "report",
+        help="ensemble analysis of a campaign: tables, figures, the generated part of the docs",
+    )
+    e.add_argument("runs_dir", type=Path, help="directory of the run directories")
+    e.add_argument(
+        "--docs",
+        type=Path,
+        default=Path("docs/cases.md"),
+        help="markdown file (section between markers)",
+    )
+    e.add_argument(
+        "--img", type=Path, default=Path("docs/img/cases"), help="directory of the figures"
+    )
+    e.add_argument("--no-cache", action="store_true", help="re-measure every run")
+
 
 def clean_outputs(run_dir: Path) -> int:
     """Remove the outputs of an earlier run (dumps, restart files, log, analysis)."""
@@ -125,5 +142,20 @@ def main(args: argparse.Namespace) -> int:
 
         write_summary(args.runs, args.out, title=args.title)
         print(f"fracnet case summary: wrote {args.out / 'summary.md'}, {args.out / 'summary.json'}")
+        return 0
+    if args.action == "report":
+        import shlex
+
+        from fracnet.cases.report import write_report
+
+        command = shlex.join(
+            ["fracnet", "case", "report", str(args.runs_dir), "--docs", str(args.docs),
+             "--img", str(args.img)] + (["--no-cache"] if args.no_cache else [])
+        )  # fmt: skip
+        result = write_report(
+            args.runs_dir, args.docs, args.img, command=command, use_cache=not args.no_cache
+        )
+        drawn = [name for name in result["figures"].values() if name]
+        print(f"fracnet case report: wrote {args.docs} ({len(drawn)} figures in {args.img})")
         return 0
     raise ValueError(f"action: unknown {args.action!r}")

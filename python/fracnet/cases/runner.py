@@ -189,4 +189,7 @@ def run_cases(args: argparse.Namespace) -> int:
     write_summary(done, out, title=title)
     print((out / "summary.md").read_text())
     print(f"fracnet case run: wrote {out}/summary.md and summary.json")
+    from fracnet.cases.report import campaign_report  # the ensemble report (issue 16)
+
+    campaign_report(out, quick=args.quick)
     return 0
