@@ -8,7 +8,8 @@
 #   make validate-hydraulics  hydraulic-fracture validation of the fluid model (Sneddon,
 #                  toughness, breakdown, KGD, viscous case, coupling): docs/hydraulics.md
 #   make cases     the cases A, B, C x specimens 0-2 x 3 seeds, $(NP) runs at a time + summary
-#                  (out/cases/summary.md; resumes); QUICK=1: specimen 0, 0.02 s (out/cases-quick/)
+#                  (out/cases/summary.md; resumes) + the ensemble report (fracnet case report:
+#                  docs/cases.md, docs/img/cases); QUICK=1: specimen 0, 0.02 s (out/cases-quick/)
 #   make bench     performance tables and bench/results.json (about 10 min; FULL=1: case A
 #                  to the end instead, BENCH_ARGS="--only fluid_cost --reps 5" and so on)
 #   make fuzz      seeded fuzz suite over every input (docs/fuzz.md; SEED=n, report in

@@ -53,12 +53,9 @@ FIG17 = {"fastest": "A", "coalescence_A": CASES["A"]["coalescence"], "compare_ti
 #: orientation of most cracks falls in the area about 15-90 and 195-270 degrees" for A (the
 #: two lobes of one axial range, 15-90 modulo 180); C's cracks "are concentrated on the
 #: orientation of 120 and 310 degrees"; B and C "have a concentrated crack orientation".
-FIG19 = {
-    "bin_deg": 15.0,
-    "time": CASE_T_END,
-    "A_range_deg": (15.0, 90.0),
-    "C_peaks_deg": (120.0, 310.0),
-}
+FIG19_BIN_DEG = 15.0
+FIG19_A_RANGE_DEG: tuple[float, float] = (15.0, 90.0)
+FIG19_C_PEAKS_DEG: tuple[float, float] = (120.0, 310.0)
 #: Fig. 22 (Dijkstra flow path between the flaw centres, Sect. 4.3): vertices 36 / 36 / 67
 #: (:data:`CASES`); "the geometrical tortuosity for case C is conspicuously higher" (no
 #: value printed).

@@ -204,8 +204,13 @@ def test_stats_and_ensemble_counts_missing_runs():
     a = st["cases"]["A"]
     assert a["runs"] == 2 and a["finished"] == 1
     assert a["frame"]["t=0.28"]["cracks"] == {
-        "mean": 280.0, "sd": None, "n": 1, "m": 2, "min": 280.0, "max": 280.0
-    }  # fmt: skip
+        "mean": 280.0,
+        "sd": None,
+        "n": 1,
+        "m": 2,
+        "min": 280.0,
+        "max": 280.0,
+    }
     assert a["run"]["coalescence_time"]["n"] == 1
     assert st["cases"]["B"]["run"]["coalescence_time"]["n"] == 0
     assert a["rose"]["t=0.28"]["dominant_deg"] == 45.0
@@ -217,8 +222,11 @@ def test_claims_as_fractions_of_realisations():
     for seed in range(5):
         a_rate = 2000 if seed < 4 else 100  # A first in 4 of 5: 80 %, reproduced
         a_eff = 0.5 if seed < 3 else 0.1  # A best connected in 3 of 5: 60 %, not
-        recs += [record("A", 0, seed, rate=a_rate, eff=a_eff), record("B", 0, seed, rate=500),
-                 record("C", 0, seed, rate=400, eff=0.2)]  # fmt: skip
+        recs += [
+            record("A", 0, seed, rate=a_rate, eff=a_eff),
+            record("B", 0, seed, rate=500),
+            record("C", 0, seed, rate=400, eff=0.2),
+        ]
     recs.append(record("A", 1, 0))  # specimen 1 without B and C: no realisation
     cl = ens.claims(recs)
     assert len(cl["realisations"]) == 5
@@ -246,9 +254,14 @@ def test_claims_undetermined_when_the_runs_stop_before_the_papers_times():
 def _section(recs):
     figs = {k: None for k in ("crack_patterns", "crack_count", "roses")}
     return rep.build_section(
-        recs, figs, Path("/tmp/img"), Path("/tmp/docs/cases.md"), "fracnet case report x",
-        "abc123", {"node": "n", "cores": 2, "cpu": "cpu"},
-    )[0]  # fmt: skip
+        recs,
+        figs,
+        Path("/tmp/img"),
+        Path("/tmp/docs/cases.md"),
+        "fracnet case report x",
+        "abc123",
+        {"node": "n", "cores": 2, "cpu": "cpu"},
+    )[0]
 
 
 def test_markdown_shows_missing_and_short_runs_in_words():
@@ -322,7 +335,7 @@ def _case_run(tmp: Path, name: str, case: str, lattice=None) -> Path:
     f1, f2 = lat.flaw_points
     flaws = [
         {"centre": list(map(float, f)), "length": 2 * lat.radius, "angle": 0.0} for f in (f1, f2)
-    ]  # noqa: E501
+    ]
     spec = {"request": {"case": case, "specimen": 0}, "name": name, "flaws": flaws}
     (d / "case.json").write_text(json.dumps(spec))
     (d / "run_info.json").write_text(
@@ -409,6 +422,25 @@ def test_report_end_to_end_on_synthetic_runs(tmp_path):
         assert out["figures"][name] == f"{name}.png"
         assert f"](img/cases/{name}.png)" in text
         assert_nontrivial_png(tmp_path / "docs" / "img" / "cases" / f"{name}.png", 3000)
-    again = rep.write_report(runs, docs, tmp_path / "docs" / "img" / "cases", command="cmd")
-    assert docs.read_text().count(rep.BEGIN) == 1 and again["claims"] == out["claims"]
-    assert json.loads((runs / "ensemble.json").read_text())["command"] == "cmd"
+    # again through the command line: one section, the same claims (the cache reused)
+    from fracnet.cli import main
+
+    img = tmp_path / "docs" / "img" / "cases"
+    assert main(["case", "report", str(runs), "--docs", str(docs), "--img", str(img)]) == 0
+    assert docs.read_text().count(rep.BEGIN) == 1
+    assert f"fracnet case report {runs} --docs {docs} --img {img}" in docs.read_text()
+    data = json.loads((runs / "ensemble.json").read_text())
+    assert data["claims"] == out["claims"]
+    # the end of `fracnet case run` on a campaign outside out/cases: beside the runs
+    rep.campaign_report(runs, quick=True)
+    assert rep.BEGIN in (runs / "cases.md").read_text() and (runs / "img" / "roses.png").is_file()
+
+
+def test_report_command_names_a_bad_runs_dir(tmp_path, capsys):
+    from fracnet.cli import main
+
+    assert (
+        main(["case", "report", str(tmp_path / "nowhere"), "--docs", str(tmp_path / "d.md")]) != 0
+    )
+    assert "runs_dir" in capsys.readouterr().err
+    assert not (tmp_path / "d.md").exists()

@@ -77,11 +77,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     e.add_argument(
         "--docs",
         type=Path,
-        default=Path("docs/cases.md"),
-        help="markdown file (section between markers)",
+        default=None,
+        help="markdown file, generated between markers (default: the repository's docs/cases.md)",
     )
     e.add_argument(
-        "--img", type=Path, default=Path("docs/img/cases"), help="directory of the figures"
+        "--img",
+        type=Path,
+        default=None,
+        help="directory of the figures (default: the repository's docs/img/cases)",
     )
     e.add_argument("--no-cache", action="store_true", help="re-measure every run")
 
@@ -147,15 +150,18 @@ def main(args: argparse.Namespace) -> int:
         import shlex
 
         from fracnet.cases.report import write_report
+        from fracnet.repo import REPO_ROOT
 
-        command = shlex.join(
-            ["fracnet", "case", "report", str(args.runs_dir), "--docs", str(args.docs),
-             "--img", str(args.img)] + (["--no-cache"] if args.no_cache else [])
-        )  # fmt: skip
+        docs = args.docs or REPO_ROOT / "docs" / "cases.md"
+        img = args.img or REPO_ROOT / "docs" / "img" / "cases"
+        words = ["fracnet", "case", "report", str(args.runs_dir)]
+        words += ["--docs", str(args.docs or "docs/cases.md")]
+        words += ["--img", str(args.img or "docs/img/cases")]
+        words += ["--no-cache"] if args.no_cache else []
         result = write_report(
-            args.runs_dir, args.docs, args.img, command=command, use_cache=not args.no_cache
+            args.runs_dir, docs, img, command=shlex.join(words), use_cache=not args.no_cache
         )
         drawn = [name for name in result["figures"].values() if name]
-        print(f"fracnet case report: wrote {args.docs} ({len(drawn)} figures in {args.img})")
+        print(f"fracnet case report: wrote {docs} ({len(drawn)} figures in {img})")
         return 0
     raise ValueError(f"action: unknown {args.action!r}")

@@ -650,7 +650,7 @@ def mean_rose(runs: list[dict[str, Any]], selection: str, targets) -> dict[str, 
     """Mean rose (counts per bin over the runs that reached the selection), its dominant
     axial bin (degrees, modulo 180) and the share of cracks oriented 15-90 degrees (mod 180:
     the paper's range for A, Fig. 19); ``None`` if no run reached it."""
-    from fracnet.paper import FIG19
+    from fracnet.paper import FIG19_A_RANGE_DEG
 
     roses = []
     for r in runs:
@@ -662,7 +662,7 @@ def mean_rose(runs: list[dict[str, Any]], selection: str, targets) -> dict[str, 
     bin_deg = float(runs[0]["rose_bin_deg"])
     counts = np.mean(roses, axis=0)
     half = counts[: counts.size // 2]  # a mirrored rose: bins k and k + 180 deg are equal
-    lo, hi = FIG19["A_range_deg"]
+    lo, hi = FIG19_A_RANGE_DEG
     centres = (np.arange(half.size) + 0.5) * bin_deg
     total = float(half.sum())
     in_range = float(half[(centres > lo) & (centres < hi)].sum())
@@ -697,9 +697,10 @@ def realisations(records: Iterable[dict[str, Any]]) -> dict[tuple[int, int], dic
 
 def _a_first(values: dict[str, float | None]) -> bool | None:
     """A strictly above B and C; ``None`` if any value is unknown."""
-    if any(values.get(c) is None for c in CASES):
+    a, b, c = (values.get(k) for k in CASES)
+    if a is None or b is None or c is None:
         return None
-    return bool(values["A"] > max(values["B"], values["C"]))  # type: ignore[operator]
+    return bool(a > max(b, c))
 
 
 #: Readings of the paper's claims: key -> (claim, what is compared, how it is read).
