@@ -217,6 +217,15 @@ def test_stats_and_ensemble_counts_missing_runs():
     assert a["rose"]["t=0.28"]["share_A_range"] == 1.0  # all in 45-60 deg
 
 
+def test_the_grid_holds_the_requested_runs_not_started_yet():
+    recs = [record(c) for c in "ABC"]
+    assert len(ens.expected_grid(recs)) == 3
+    grid = ens.expected_grid(recs, specimens=[0, 1], seeds=[0, 1])
+    assert len(grid) == 12 and ("B", 1, 1) in grid
+    with pytest.raises(ValueError, match="seeds"):
+        ens.expected_grid(recs, seeds=[-1])
+
+
 def test_claims_as_fractions_of_realisations():
     recs = []
     for seed in range(5):
@@ -426,9 +435,12 @@ def test_report_end_to_end_on_synthetic_runs(tmp_path):
     from fracnet.cli import main
 
     img = tmp_path / "docs" / "img" / "cases"
-    assert main(["case", "report", str(runs), "--docs", str(docs), "--img", str(img)]) == 0
-    assert docs.read_text().count(rep.BEGIN) == 1
-    assert f"fracnet case report {runs} --docs {docs} --img {img}" in docs.read_text()
+    args = ["case", "report", str(runs), "--docs", str(docs), "--img", str(img)]
+    assert main([*args, "--specimens", "0", "1", "--seeds", "2"]) == 0
+    text = docs.read_text()
+    assert text.count(rep.BEGIN) == 1
+    assert f"fracnet case report {runs} --docs {docs} --img {img} --specimens 0 1 --seeds 2" in text
+    assert "3 finished, 1 not finished, 8 missing of 12" in text
     data = json.loads((runs / "ensemble.json").read_text())
     assert data["claims"] == out["claims"]
     # the end of `fracnet case run` on a campaign outside out/cases: beside the runs

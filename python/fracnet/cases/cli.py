@@ -86,6 +86,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="directory of the figures (default: the repository's docs/img/cases)",
     )
+    e.add_argument(
+        "--specimens", type=int, nargs="+", default=None, help="the campaign's specimens"
+    )
+    e.add_argument(
+        "--seeds", type=int, default=None, help="the campaign's seeds per specimen (0..N-1)"
+    )
     e.add_argument("--no-cache", action="store_true", help="re-measure every run")
 
 
@@ -157,9 +163,19 @@ def main(args: argparse.Namespace) -> int:
         words = ["fracnet", "case", "report", str(args.runs_dir)]
         words += ["--docs", str(args.docs or "docs/cases.md")]
         words += ["--img", str(args.img or "docs/img/cases")]
+        if args.specimens is not None:
+            words += ["--specimens", *map(str, args.specimens)]
+        if args.seeds is not None:
+            words += ["--seeds", str(args.seeds)]
         words += ["--no-cache"] if args.no_cache else []
         result = write_report(
-            args.runs_dir, docs, img, command=shlex.join(words), use_cache=not args.no_cache
+            args.runs_dir,
+            docs,
+            img,
+            command=shlex.join(words),
+            use_cache=not args.no_cache,
+            specimens=args.specimens,
+            seeds=None if args.seeds is None else list(range(args.seeds)),
         )
         drawn = [name for name in result["figures"].values() if name]
         print(f"fracnet case report: wrote {docs} ({len(drawn)} figures in {img})")

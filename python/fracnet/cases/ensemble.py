@@ -496,24 +496,39 @@ def find_runs(runs_dir: str | Path) -> list[Path]:
     return sorted(d for d in runs_dir.iterdir() if (d / "case.json").is_file())
 
 
-def expected_grid(records: Iterable[dict[str, Any]]) -> list[tuple[str, int, int]]:
-    """Every case x specimen x seed that the present runs imply (cases A, B, C; the
-    specimens and seeds seen in any run): a run of the grid not present is missing."""
+def expected_grid(
+    records: Iterable[dict[str, Any]],
+    specimens: Sequence[int] | None = None,
+    seeds: Sequence[int] | None = None,
+) -> list[tuple[str, int, int]]:
+    """Every case x specimen x seed of the campaign: cases A, B, C, the given specimens and
+    seeds together with those seen in any run (a campaign that has not started a seed yet
+    is known only from the request); a run of the grid not present is missing."""
     records = list(records)
-    specimens = sorted({r["specimen"] for r in records})
-    seeds = sorted({r["seed"] for r in records})
-    return [(c, sp, se) for se in seeds for sp in specimens for c in CASES]
+    for name, values in (("specimens", specimens), ("seeds", seeds)):
+        if values is not None and any(
+            isinstance(v, bool) or not isinstance(v, int) or v < 0 for v in values
+        ):
+            raise ValueError(f"{name}: need non-negative integers, got {values!r}")
+    all_specimens = sorted({r["specimen"] for r in records} | set(specimens or ()))
+    all_seeds = sorted({r["seed"] for r in records} | set(seeds or ()))
+    return [(c, sp, se) for se in all_seeds for sp in all_specimens for c in CASES]
 
 
-def collect(runs_dir: str | Path, use_cache: bool = True) -> list[dict[str, Any]]:
-    """Records of every run of the campaign's grid: measured (finished), ``not finished``,
-    or ``missing`` (no directory), in grid order."""
+def collect(
+    runs_dir: str | Path,
+    use_cache: bool = True,
+    specimens: Sequence[int] | None = None,
+    seeds: Sequence[int] | None = None,
+) -> list[dict[str, Any]]:
+    """Records of every run of the campaign's grid (:func:`expected_grid`): measured
+    (finished), ``not finished``, or ``missing`` (no directory), in grid order."""
     from fracnet.cases.setup import run_name
 
     found = [measure_run(d, use_cache) for d in find_runs(runs_dir)]
     by_key = {(r["case"], r["specimen"], r["seed"]): r for r in found}
     out = []
-    for case, specimen, seed in expected_grid(found):
+    for case, specimen, seed in expected_grid(found, specimens, seeds):
         rec = by_key.get((case, specimen, seed))
         if rec is None:
             rec = {

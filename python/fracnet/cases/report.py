@@ -472,14 +472,18 @@ def write_report(
     img: str | Path,
     command: str | None = None,
     use_cache: bool = True,
+    specimens: list[int] | None = None,
+    seeds: list[int] | None = None,
 ) -> dict[str, Any]:
     """Measure the campaign in ``runs_dir``, draw the figures into ``img`` and write the
-    generated section of ``docs`` (created if absent); also ``runs_dir/ensemble.json``."""
+    generated section of ``docs`` (created if absent); also ``runs_dir/ensemble.json``.
+    ``specimens`` and ``seeds`` (the campaign's request) add runs not started yet to the
+    grid, as missing."""
     from fracnet.cases.figures import write_figures
     from fracnet.repo import git_commit
 
     runs_dir, docs, img = Path(runs_dir), Path(docs), Path(img)
-    records = ens.collect(runs_dir, use_cache)
+    records = ens.collect(runs_dir, use_cache, specimens, seeds)
     if not records:
         raise ValueError(f"runs_dir: no run directory (with case.json) in {runs_dir}")
     command = command or shlex.join(
@@ -499,10 +503,16 @@ def write_report(
     return {"docs": str(docs), "img": str(img), "figures": figs, **numbers}
 
 
-def campaign_report(out: str | Path, quick: bool = False) -> dict[str, Any]:
+def campaign_report(
+    out: str | Path,
+    quick: bool = False,
+    specimens: list[int] | None = None,
+    seeds: list[int] | None = None,
+) -> dict[str, Any]:
     """The report at the end of ``fracnet case run`` (``make cases``): the full campaign in
     the default directory (``out/cases``) writes docs/cases.md and docs/img/cases; any other
-    campaign (QUICK, ``--out``) writes ``cases.md`` and ``img/`` beside its runs."""
+    campaign (QUICK, ``--out``) writes ``cases.md`` and ``img/`` beside its runs.
+    ``specimens``, ``seeds``: the campaign's request (runs not started count as missing)."""
     from fracnet.repo import REPO_ROOT
 
     out = Path(out)
@@ -512,7 +522,11 @@ def campaign_report(out: str | Path, quick: bool = False) -> dict[str, Any]:
     else:
         docs, img = out / "cases.md", out / "img"
         shown = [str(out), "--docs", str(docs), "--img", str(img)]
+    if specimens is not None:
+        shown += ["--specimens", *map(str, specimens)]
+    if seeds is not None:
+        shown += ["--seeds", str(len(seeds))] if list(seeds) == list(range(len(seeds))) else []
     command = shlex.join(["fracnet", "case", "report", *shown]) + "   # by make cases"
-    result = write_report(out, docs, img, command=command)
+    result = write_report(out, docs, img, command=command, specimens=specimens, seeds=seeds)
     print(f"fracnet case report: wrote {docs} and the figures in {img}", flush=True)
     return result

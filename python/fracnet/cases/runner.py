@@ -191,5 +191,5 @@ def run_cases(args: argparse.Namespace) -> int:
     print(f"fracnet case run: wrote {out}/summary.md and summary.json")
     from fracnet.cases.report import campaign_report  # the ensemble report (issue 16)
 
-    campaign_report(out, quick=args.quick)
+    campaign_report(out, quick=args.quick, specimens=list(specimens), seeds=list(seeds))
     return 0
