@@ -195,6 +195,17 @@ def test_selections_paper_times_matched_volume_and_count():
     assert ens.common_targets([full, record("C", rate=0.0)])["count"] is None
 
 
+def test_a_last_frame_just_short_of_a_time_reaches_it_a_frame_short_does_not():
+    r = record("A", t_end=0.28, rate=1000)
+    for f in r["frames"]:
+        f["time"] -= 2e-6  # frame times off the grid by round-off, as LAMMPS writes them
+    r["t_end"] = r["frames"][-1]["time"]
+    assert ens.cracks_at(r, 0.28) == 279 and ens.frame_at_time(r["frames"], 0.28) == 28
+    r["frames"] = r["frames"][:-1]  # the last dump at 0.27 s (LAMMPS ran on to 0.28 s)
+    r["t_end"] = r["frames"][-1]["time"]
+    assert ens.cracks_at(r, 0.28) is None and ens.frame_at_time(r["frames"], 0.28) is None
+
+
 def test_stats_and_ensemble_counts_missing_runs():
     s = ens.stats([1.0, 2.0, 3.0, None])
     assert (s["mean"], s["sd"], s["n"], s["m"]) == (2.0, 1.0, 3, 4)
@@ -288,7 +299,7 @@ def test_markdown_shows_missing_and_short_runs_in_words():
     assert rows["| case_C"].count("| -- ") == 11
     # the short run: both paper times in words, the end count a number
     cells = rows["| case_A"].split(" | ")
-    assert cells[5] == cells[6] == "not reached (ends 0.02 s)" and cells[7] == "40"
+    assert cells[5] == cells[6] == "not reached (last frame 0.02 s)" and cells[7] == "40"
     # in the ensemble tables: the 0.28 s block has no number for any case
     block = text.split("**At 0.28 s**")[1].split("**At matched")[0]
     assert "not reached (0 of 2)" in block and "not reached (0 of 1)" in block

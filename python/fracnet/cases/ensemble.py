@@ -24,13 +24,13 @@ and once per run the breakdown (:func:`breakdown`), the first crack at each flaw
 coalescence time (the pipeline's).  Measures are taken at frames so that every number of a
 selection describes one state of the run.
 
-Selections (:func:`select_frames`): the paper's times (0.1, 0.28 s; a run that ends before
-is "not reached", never a number), the run's end, and the frame nearest a target common to
-all runs of the report: the **matched injected volume** (the largest volume every run
-reached) and the **matched crack count** (the largest count every run reached); ties go to
-the earlier frame.  Statistics over specimens x seeds per case: :func:`ensemble_stats`;
-the paper's claims as fractions of realisations (one specimen + seed of all three cases):
-:func:`claims`.
+Selections (:func:`select_frames`): the paper's times (0.1, 0.28 s; a run whose last dump
+frame lies before is "not reached", never a number), the run's end, and the frame nearest
+a target common to all runs of the report: the **matched injected volume** (the largest
+volume every run reached) and the **matched crack count** (the largest count every run
+reached); ties go to the earlier frame.  Statistics over specimens x seeds per case:
+:func:`ensemble_stats`; the paper's claims as fractions of realisations (one specimen +
+seed of all three cases): :func:`claims`.
 """
 
 from __future__ import annotations
@@ -554,7 +554,7 @@ def _frame_tolerance(frames: list[dict[str, Any]]) -> float:
 
 def frame_at_time(frames: list[dict[str, Any]], t: float) -> int | None:
     """Index of the frame nearest ``t`` if within half the frame spacing, else ``None``
-    (a run that ends before ``t`` has not reached it)."""
+    (a run whose last frame lies before ``t`` has not reached it)."""
     if not frames:
         return None
     times = np.array([f["time"] for f in frames])
@@ -695,10 +695,14 @@ def mean_rose(runs: list[dict[str, Any]], selection: str, targets) -> dict[str, 
 
 
 def cracks_at(record: dict[str, Any], t: float) -> int | None:
-    """Crack count at time ``t`` from the break times (``None`` beyond the run's end)."""
-    if t > record["t_end"] * (1 + 1e-9) + 1e-12:
+    """Crack count at time ``t`` from the break times; ``None`` when the last frame (the
+    breaks dump is cumulative: nothing later is recorded) lies more than half a frame
+    spacing before ``t``, the rule of :func:`frame_at_time`."""
+    t_end = record["t_end"]
+    if t > t_end + _frame_tolerance(record["frames"]) + 1e-12 * max(1.0, t):
         return None
-    return int(np.searchsorted(np.asarray(record["crack_times"]), t, side="right"))
+    times = np.asarray(record["crack_times"])
+    return int(np.searchsorted(times, min(t, t_end), side="right"))
 
 
 def realisations(records: Iterable[dict[str, Any]]) -> dict[tuple[int, int], dict[str, Any]]:

@@ -2,7 +2,7 @@
 records (:mod:`fracnet.cases.ensemble`).
 
 * ``crack_patterns.png`` -- A, B, C side by side at 0.1 and 0.28 s (Fig. 16), one
-  realisation (specimen 0, seed 0 when complete); a run that ends earlier says so, and a
+  realisation (specimen 0, seed 0 when complete); a run whose last frame is earlier says so, and a
   row at the run's end is added;
 * ``crack_count.png`` -- N(t) per case (Fig. 17): every run thin, the ensemble mean and a
   band of +- one s.d. where at least two runs reach the time;
@@ -130,7 +130,7 @@ def crack_patterns(records: list[dict[str, Any]], path: Path) -> str | None:
             rec = by_case[c]
             k = select_frames(rec, targets)[sel]
             if k is None:
-                _blank(ax, f"{rec['run']}: not reached\n(run ends at {rec['t_end']:.3g} s)")
+                _blank(ax, f"{rec['run']}: not reached\n(last frame {rec['t_end']:.3g} s)")
                 ax.set_title(f"case {c} at {label}")
                 continue
             particles, seg, mode, kind, flaws, _ = frames[c].state(k)
@@ -258,7 +258,7 @@ def flow_paths(records: list[dict[str, Any]], path: Path) -> str | None:
         rec = by_case[c]
         k = select_frames(rec, targets)[sel]
         if k is None:
-            _blank(ax, f"{rec['run']}: not reached\n(run ends at {rec['t_end']:.3g} s)")
+            _blank(ax, f"{rec['run']}: not reached\n(last frame {rec['t_end']:.3g} s)")
             continue
         frames = _RunFrames(rec)
         particles, seg, mode, kind, flaws, timestep = frames.state(k)

@@ -45,10 +45,12 @@ TEXT = {
         "finished runs of a case; `n of m` counts the runs that have the value of the m in the "
         "campaign grid (cases A, B, C x every specimen and seed present).",
         "**Frames**: every measure of a row is read at one dump frame. *At 0.1 / 0.28 s*: the "
-        "frame within half a frame spacing of that time; a run that ends earlier has *not "
-        "reached* it. *Matched injected volume*: the frame whose injected volume (thermo "
-        "f_net[1]) is nearest the largest volume every finished run reached; at the paper's "
-        "constant rate (2e-5 m^2/s per flaw) this is matched time. *Matched crack count*: the "
+        "frame within half a frame spacing of that time; a run whose last dump frame is "
+        "earlier has *not reached* it (even if LAMMPS ran on: the dumps hold the cracks and "
+        "apertures). *The run's end*: its last frame. *Matched injected volume*: the frame "
+        "whose injected volume (thermo f_net[1]) is nearest the largest volume every "
+        "finished run reached; at the paper's constant rate (2e-5 m^2/s per flaw) this is "
+        "matched time. *Matched crack count*: the "
         "frame whose crack count is nearest the largest count every finished run reached "
         "(ties: the earlier frame); the frames' actual values are in the rows *time*, "
         "*injected volume* and *cracks N*.",
@@ -133,15 +135,15 @@ def _at_time(r: dict[str, Any], t: float, key: str, factor: float = 1.0, digits:
     """A frame measure at time t, or why there is none."""
     k = ens.frame_at_time(r["frames"], t)
     if k is None:
-        return f"not reached (ends {r['t_end']:.3g} s)"
+        return f"not reached (last frame {r['t_end']:.3g} s)"
     return _f(r["frames"][k].get(key), digits, factor)
 
 
 def per_run_table(records: list[dict[str, Any]]) -> list[str]:
     t1, t2 = REPORT_TIMES
     lines = [
-        f"| run | specimen | seed | status | t_end (s) | N at {t1:g} s | N at {t2:g} s | N at end "
-        "| breakdown ms (MPa) | first crack flaw 1 / 2 (ms) | coalescence (ms) "
+        f"| run | specimen | seed | status | last frame (s) | N at {t1:g} s | N at {t2:g} s "
+        "| N at end | breakdown ms (MPa) | first crack flaw 1 / 2 (ms) | coalescence (ms) "
         "| E_glob at end | path vertices at end | tortuosity at end | wall (min) |",
         "|" + "---|" * 15,
     ]
@@ -400,7 +402,7 @@ def header(
         f"{n['missing']} missing of {len(records)} (cases A, B, C x specimens {specimens} x "
         f"seeds {seeds}) |",
         f"| not finished / missing | {', '.join(absent) or 'none'} |",
-        f"| injection time of the finished runs (s) | {', '.join(f'{t:g}' for t in t_ends) or '--'}"
+        f"| last frame of the finished runs (s) | {', '.join(f'{t:g}' for t in t_ends) or '--'}"
         f" (the paper's: {REPORT_TIMES[-1]:g}) |",
         f"| time to solution | {solution} |",
         "",
