@@ -386,6 +386,11 @@ def test_measure_run_on_a_synthetic_run_directory(tmp_path):
     assert rec["breakdown_time"] is None  # the synthetic pressure only rises
     assert (d / "analysis" / ens.CACHE_NAME).is_file()
     assert ens.measure_run(d) == rec  # from the cache
+    assert rec["rose_orientation"] == "centres"  # the paper's reading by default
+    joint = ens.measure_run(d, rose="recorded")  # the break record's angle; not the cache
+    assert joint["rose_orientation"] == "recorded" and joint["frames"][-1]["cracks"] > 0
+    with pytest.raises(ValueError, match="rose"):
+        ens.measure_run(d, rose="joint")
     # a run directory without run_info.json is "not finished" and not measured
     (d / "run_info.json").unlink()
     assert ens.measure_run(d)["status"] == "not finished"

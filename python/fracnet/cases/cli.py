@@ -92,6 +92,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     e.add_argument(
         "--seeds", type=int, default=None, help="the campaign's seeds per specimen (0..N-1)"
     )
+    e.add_argument(
+        "--rose",
+        choices=("centres", "recorded"),
+        default="centres",
+        help="crack orientation of the roses: centres (the paper's, default) or recorded "
+        "(the joint plane of a smooth joint)",
+    )
     e.add_argument("--no-cache", action="store_true", help="re-measure every run")
 
 
@@ -167,6 +174,7 @@ def main(args: argparse.Namespace) -> int:
             words += ["--specimens", *map(str, args.specimens)]
         if args.seeds is not None:
             words += ["--seeds", str(args.seeds)]
+        words += ["--rose", args.rose] if args.rose != "centres" else []
         words += ["--no-cache"] if args.no_cache else []
         result = write_report(
             args.runs_dir,
@@ -176,6 +184,7 @@ def main(args: argparse.Namespace) -> int:
             use_cache=not args.no_cache,
             specimens=args.specimens,
             seeds=None if args.seeds is None else list(range(args.seeds)),
+            rose=args.rose,
         )
         drawn = [name for name in result["figures"].values() if name]
         print(f"fracnet case report: wrote {docs} ({len(drawn)} figures in {img})")

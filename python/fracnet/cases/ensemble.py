@@ -357,15 +357,25 @@ def _finite_or_none(v: Any) -> float | None:
     return v if math.isfinite(v) else None
 
 
-def measure_run(run_dir: str | Path, use_cache: bool = True) -> dict[str, Any]:
+def measure_run(
+    run_dir: str | Path, use_cache: bool = True, rose: str = "centres"
+) -> dict[str, Any]:
     """The ensemble record of one run directory: identity, and for a finished run the
     measures per frame (:data:`FRAME_MEASURES`, ``rose``) and per run
     (:data:`RUN_MEASURES`), the sorted crack times (for N(t)) and the end time.
+
+    ``rose``: the crack orientation of the roses, ``centres`` (the paper's: perpendicular to
+    the line of the particle centres) or ``recorded`` (the break record's angle: the joint
+    plane of a smooth joint), :data:`fracnet.analysis.pipeline.ROSE_ORIENTATIONS`.
 
     Analyses the run first (``fracnet analyse``) when ``analysis/summary.json`` is missing.
     The result is cached in ``analysis/ensemble.json`` (reused while summary.json and
     run_info.json are unchanged).
     """
+    from fracnet.analysis.pipeline import ROSE_ORIENTATIONS
+
+    if rose not in ROSE_ORIENTATIONS:
+        raise ValueError(f"rose: must be one of {ROSE_ORIENTATIONS}, got {rose!r}")
     run_dir = Path(run_dir)
     rec = run_identity(run_dir)
     if rec["status"] != "finished":
@@ -376,7 +386,7 @@ def measure_run(run_dir: str | Path, use_cache: bool = True) -> dict[str, Any]:
 
         analyse_run(run_dir, run_dir / "analysis", use_mpi=False)
     cache = run_dir / "analysis" / CACHE_NAME
-    stamp = [summary_file.stat().st_mtime_ns, (run_dir / RUN_INFO).stat().st_mtime_ns]
+    stamp = [summary_file.stat().st_mtime_ns, (run_dir / RUN_INFO).stat().st_mtime_ns, rose]
     if use_cache and cache.is_file():
         try:
             old = json.loads(cache.read_text())
@@ -384,14 +394,14 @@ def measure_run(run_dir: str | Path, use_cache: bool = True) -> dict[str, Any]:
             old = {}
         if old.get("version") == CACHE_VERSION and old.get("stamp") == stamp:
             return {**old["record"], **rec}
-    rec.update(_measures(run_dir, _read_json(summary_file, "analysis/summary.json")))
+    rec.update(_measures(run_dir, _read_json(summary_file, "analysis/summary.json"), rose))
     cache.write_text(
         json.dumps({"version": CACHE_VERSION, "stamp": stamp, "record": rec}, indent=None) + "\n"
     )
     return rec
 
 
-def _measures(run_dir: Path, summary: dict[str, Any]) -> dict[str, Any]:
+def _measures(run_dir: Path, summary: dict[str, Any], rose: str) -> dict[str, Any]:
     from fracnet.analysis.cracks import rose_histogram
     from fracnet.analysis.dumps import read_frame
     from fracnet.analysis.pipeline import (
@@ -410,7 +420,7 @@ def _measures(run_dir: Path, summary: dict[str, Any]) -> dict[str, Any]:
     series = summary.get("series")
     if not isinstance(series, list) or not series:
         raise ValueError(f"analysis/summary.json series: no frames in {run_dir}")
-    run = load_run(run_dir)
+    run = load_run(run_dir, {"analysis": {"rose_orientation": rose}})
     if run.network is None or run.breaks is None:
         raise ValueError(f"{run_dir}: network.txt and the breaks dump are needed")
     net = run.network
@@ -520,12 +530,13 @@ def collect(
     use_cache: bool = True,
     specimens: Sequence[int] | None = None,
     seeds: Sequence[int] | None = None,
+    rose: str = "centres",
 ) -> list[dict[str, Any]]:
     """Records of every run of the campaign's grid (:func:`expected_grid`): measured
     (finished), ``not finished``, or ``missing`` (no directory), in grid order."""
     from fracnet.cases.setup import run_name
 
-    found = [measure_run(d, use_cache) for d in find_runs(runs_dir)]
+    found = [measure_run(d, use_cache, rose) for d in find_runs(runs_dir)]
     by_key = {(r["case"], r["specimen"], r["seed"]): r for r in found}
     out = []
     for case, specimen, seed in expected_grid(found, specimens, seeds):

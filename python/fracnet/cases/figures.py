@@ -5,7 +5,7 @@ records (:mod:`fracnet.cases.ensemble`).
   realisation (specimen 0, seed 0 when complete); a run whose last frame is earlier says so, and a
   row at the run's end is added;
 * ``crack_count.png`` -- N(t) per case (Fig. 17): every run thin, the ensemble mean and a
-  band of +- one s.d. where at least two runs reach the time;
+  band of +- one s.d. up to the earliest end of the case's runs;
 * ``tip_advance.png`` -- tip advance per case against time (mean of the two flaws);
 * ``roses.png`` -- mean crack rose per case (Fig. 19), 15-degree bins;
 * ``flow_paths.png`` -- the Dijkstra flow path of each case over its cracks (Fig. 22);
@@ -171,10 +171,20 @@ def _time_curves(
             curves.append(y)
             ax.plot(grid, y, color=COLOURS[c], lw=0.6, alpha=0.35)
         mean, sd, count = band(curves)
+        # mean and band only while every run of the case is there: a run that stops would
+        # make the mean jump
+        every = count == len(mine)
+        mean[~every] = np.nan
         ax.plot(grid, mean, color=COLOURS[c], lw=2.0, label=f"case {c} (n = {len(mine)})")
-        if (count > 1).any():
+        if (every & (count > 1)).any():
             ax.fill_between(
-                grid, mean - sd, mean + sd, where=count > 1, color=COLOURS[c], alpha=0.2, lw=0
+                grid,
+                mean - sd,
+                mean + sd,
+                where=every & (count > 1),
+                color=COLOURS[c],
+                alpha=0.2,
+                lw=0,
             )
     if paper_line and grid[-1] >= PAPER["A"]["coalescence"]:
         ax.axvline(PAPER["A"]["coalescence"], color="0.5", ls=":", lw=1, label="paper: A coalesces")
@@ -238,7 +248,11 @@ def roses(records: list[dict[str, Any]], ensemble: dict[str, Any], path: Path) -
         edges = np.arange(counts.size + 1) * rose["bin_deg"]
         plot_rose(ax, counts, edges, color=COLOURS[c])
         ax.set_title(f"case {c}: mean of {rose['n']} run(s)\nat {label}", fontsize=10)
-    fig.suptitle("Crack orientation (Fig. 19), 15-degree bins, perpendicular to the centre line")
+    reading = {"centres": "perpendicular to the line of centres", "recorded": "as recorded"}
+    used = sorted(
+        {reading.get(r["rose_orientation"], r["rose_orientation"]) for r in finished(records)}
+    )
+    fig.suptitle(f"Crack orientation (Fig. 19), 15-degree bins, {', '.join(used)}")
     return _save(fig, path)
 
 

@@ -68,8 +68,9 @@ TEXT = {
         "Eq. 28; vertices and tortuosity L_e/L_s) as `fracnet analyse` computes them per "
         "frame. **Rose** (Fig. 19): 15-degree bins over 0-360 degrees, each crack counted "
         "at theta and theta + 180; orientation perpendicular to the line of the two particle "
-        "centres (the paper's definition; `analysis.rose_orientation recorded` gives the "
-        "joint plane of a smooth joint instead).",
+        "centres by default (the paper's definition; `--rose recorded` reads the break "
+        "record's angle, the joint plane of a smooth joint; the reading used is in the "
+        "table above).",
         "**Claims**: a reading holds in a realisation when A's value is strictly larger than "
         "both B's and C's; the fraction counts the realisations in which all three values "
         "exist; a ranking counts as reproduced when it holds in at least 80 %.",
@@ -374,6 +375,12 @@ def header(
     run_commits = sorted({str(r["commit"]) for r in records if r.get("commit")})
     run_hosts = sorted({json.dumps(r["machine"]) for r in records if r.get("machine")})
     absent = [f"{r['run']} ({r['status']})" for r in records if r["status"] != "finished"]
+    names = {
+        "centres": "centres (perpendicular to the line of centres, the paper's)",
+        "recorded": "recorded (the break record's angle: joint plane of a smooth joint)",
+        "segments": "segments (the drawn crack segments)",
+    }
+    readings = sorted({names[r["rose_orientation"]] for r in ens.finished(records)})
     if tts["sum_seconds"] is None:
         solution = "no finished run"
     else:
@@ -405,6 +412,7 @@ def header(
         f"| last frame of the finished runs (s) | {', '.join(f'{t:g}' for t in t_ends) or '--'}"
         f" (the paper's: {REPORT_TIMES[-1]:g}) |",
         f"| time to solution | {solution} |",
+        f"| rose orientation | {', '.join(readings) or '--'} |",
         "",
     ]
 
@@ -476,16 +484,18 @@ def write_report(
     use_cache: bool = True,
     specimens: list[int] | None = None,
     seeds: list[int] | None = None,
+    rose: str = "centres",
 ) -> dict[str, Any]:
     """Measure the campaign in ``runs_dir``, draw the figures into ``img`` and write the
     generated section of ``docs`` (created if absent); also ``runs_dir/ensemble.json``.
     ``specimens`` and ``seeds`` (the campaign's request) add runs not started yet to the
-    grid, as missing."""
+    grid, as missing; ``rose``: the crack orientation of the roses
+    (:func:`fracnet.cases.ensemble.measure_run`)."""
     from fracnet.cases.figures import write_figures
     from fracnet.repo import git_commit
 
     runs_dir, docs, img = Path(runs_dir), Path(docs), Path(img)
-    records = ens.collect(runs_dir, use_cache, specimens, seeds)
+    records = ens.collect(runs_dir, use_cache, specimens, seeds, rose)
     if not records:
         raise ValueError(f"runs_dir: no run directory (with case.json) in {runs_dir}")
     command = command or shlex.join(
