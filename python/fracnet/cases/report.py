@@ -246,7 +246,8 @@ def _highest(stats: dict[str, Any], sel: str, key: str) -> str:
     means = {c: stats["cases"][c]["frame"][sel][key]["mean"] for c in ens.CASES}
     if any(v is None for v in means.values()):
         return "not reached"
-    return max(means, key=lambda c: means[c])  # type: ignore[arg-type, return-value]
+    top = max(means, key=lambda c: means[c])  # type: ignore[arg-type, return-value]
+    return f"{top} ({_three(stats, sel, key)})"
 
 
 def paper_table(stats: dict[str, Any], cl: dict[str, Any]) -> list[str]:
@@ -301,8 +302,8 @@ def paper_table(stats: dict[str, Any], cl: dict[str, Any]) -> list[str]:
         (
             "Fig. 22: highest tortuosity",
             "C (no value printed)",
-            f"{_highest(stats, t2, 'tortuosity')} ({_three(stats, t2, 'tortuosity')})",
-            f"{_highest(stats, 'end', 'tortuosity')} ({_three(stats, 'end', 'tortuosity')})",
+            _highest(stats, t2, "tortuosity"),
+            _highest(stats, "end", "tortuosity"),
         ),
         (
             "Fig. 23: E_glob A / B / C",
