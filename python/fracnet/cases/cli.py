@@ -6,6 +6,7 @@
     fracnet case run A B C [--np 1] [--jobs 2] [--specimens 0 1 2] [--seeds 3] [--quick]
     fracnet case summary out/cases/case_A out/cases/case_B ... --out out/cases
     fracnet case resume out/cases/case_A        # called by the deck with -var resume 1
+    fracnet case report out/cases [--docs docs/cases.md] [--img docs/img/cases]
 """
 
 from __future__ import annotations
@@ -68,6 +69,38 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     m.add_argument("--out", type=Path, required=True, help="where summary.md/json go")
     m.add_argument("--title", default=None)
 
+    e = sub.add_parser(
+        "report",
+        help="ensemble analysis of a campaign: tables, figures, the generated part of the docs",
+    )
+    e.add_argument("runs_dir", type=Path, help="directory of the run directories")
+    e.add_argument(
+        "--docs",
+        type=Path,
+        default=None,
+        help="markdown file, generated between markers (default: the repository's docs/cases.md)",
+    )
+    e.add_argument(
+        "--img",
+        type=Path,
+        default=None,
+        help="directory of the figures (default: the repository's docs/img/cases)",
+    )
+    e.add_argument(
+        "--specimens", type=int, nargs="+", default=None, help="the campaign's specimens"
+    )
+    e.add_argument(
+        "--seeds", type=int, default=None, help="the campaign's seeds per specimen (0..N-1)"
+    )
+    e.add_argument(
+        "--rose",
+        choices=("centres", "recorded"),
+        default="centres",
+        help="crack orientation of the roses: centres (the paper's, default) or recorded "
+        "(the joint plane of a smooth joint)",
+    )
+    e.add_argument("--no-cache", action="store_true", help="re-measure every run")
+
 
 def clean_outputs(run_dir: Path) -> int:
     """Remove the outputs of an earlier run (dumps, restart files, log, analysis)."""
@@ -125,5 +158,35 @@ def main(args: argparse.Namespace) -> int:
 
         write_summary(args.runs, args.out, title=args.title)
         print(f"fracnet case summary: wrote {args.out / 'summary.md'}, {args.out / 'summary.json'}")
+        return 0
+    if args.action == "report":
+        import shlex
+
+        from fracnet.cases.report import write_report
+        from fracnet.repo import REPO_ROOT
+
+        docs = args.docs or REPO_ROOT / "docs" / "cases.md"
+        img = args.img or REPO_ROOT / "docs" / "img" / "cases"
+        words = ["fracnet", "case", "report", str(args.runs_dir)]
+        words += ["--docs", str(args.docs or "docs/cases.md")]
+        words += ["--img", str(args.img or "docs/img/cases")]
+        if args.specimens is not None:
+            words += ["--specimens", *map(str, args.specimens)]
+        if args.seeds is not None:
+            words += ["--seeds", str(args.seeds)]
+        words += ["--rose", args.rose] if args.rose != "centres" else []
+        words += ["--no-cache"] if args.no_cache else []
+        result = write_report(
+            args.runs_dir,
+            docs,
+            img,
+            command=shlex.join(words),
+            use_cache=not args.no_cache,
+            specimens=args.specimens,
+            seeds=None if args.seeds is None else list(range(args.seeds)),
+            rose=args.rose,
+        )
+        drawn = [name for name in result["figures"].values() if name]
+        print(f"fracnet case report: wrote {docs} ({len(drawn)} figures in {img})")
         return 0
     raise ValueError(f"action: unknown {args.action!r}")
