@@ -85,6 +85,7 @@ class FixPoreNetwork::SlotExchange : public PoreFlow::Exchange {
     fix->comm_mode = COMM_SLOTS;
     fix->comm_vecs = v;
     fix->comm_nvec = nv;
+    if (fix->cstats.on) fix->cstats.begin(true, nv * fix->wp);
     fix->comm->forward_comm(fix, nv * fix->wp);
   }
   void reverse(double *const *v, int nv) override
@@ -92,19 +93,20 @@ class FixPoreNetwork::SlotExchange : public PoreFlow::Exchange {
     fix->comm_mode = COMM_SLOTS;
     fix->comm_vecs = v;
     fix->comm_nvec = nv;
+    if (fix->cstats.on) fix->cstats.begin(false, nv * fix->wp);
     fix->comm->reverse_comm(fix, nv * fix->wp);
   }
-  void sum(double *v, int n) override
-  {
-    if (n > 0) MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_SUM, fix->world);
-  }
-  void max(double *v, int n) override
-  {
-    if (n > 0) MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_MAX, fix->world);
-  }
+  void sum(double *v, int n) override { reduce(v, n, MPI_SUM); }
+  void max(double *v, int n) override { reduce(v, n, MPI_MAX); }
 
  private:
   FixPoreNetwork *fix;
+  void reduce(double *v, int n, MPI_Op op)
+  {
+    if (n <= 0) return;
+    MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, op, fix->world);
+    if (fix->cstats.on) fix->cstats.collective((long) n * (long) sizeof(double));
+  }
 };
 
 /* ---------------------------------------------------------------------- */
@@ -113,8 +115,9 @@ FixPoreNetwork::FixPoreNetwork(LAMMPS *lmp_, int narg, char **arg) :
     Fix(lmp_, narg, arg), pslot(nullptr), ringtag(nullptr), cslot(nullptr), ffluid(nullptr),
     fshear(nullptr), xref(nullptr), fpred(nullptr), nmax_alloc(0), out_epoch(nullptr),
     first_chan(nullptr), nchan_at(nullptr), epoch(0), flow_elapsed(0.0), comm_mode(COMM_SLOTS),
-    comm_vecs(nullptr), comm_nvec(0), open_types(nullptr), single_returns_force(0),
-    force_source_reported(-1), callbacks(0), spring_reported(0)
+    comm_vecs(nullptr), comm_nvec(0), cs_step0(0), cs_updates(0), cs_rebuilds(0), cs_cg(0),
+    cs_passes(0), open_types(nullptr), single_returns_force(0), force_source_reported(-1),
+    callbacks(0), spring_reported(0)
 {
   // system requirements (docs/fix_pore_network.md): 2D bonded disks in SI units
   if (!atom->style_match("bpm/sphere"))
@@ -442,6 +445,9 @@ void FixPoreNetwork::parse_args(int narg, char **arg)
       else
         arg_error(fmt::format("single_force must be auto, fr or f, got '{}'", arg[iarg + 1]));
       iarg += 2;
+    } else if (kw == "comm_stats") {
+      cstats.on = yesno(iarg + 1, "comm_stats");
+      iarg += 2;
     } else if (kw == "max_substeps") {
       max_substeps = (long) integer(iarg + 1, "max_substeps", 1, 1e12);
       iarg += 2;
@@ -493,6 +499,7 @@ void FixPoreNetwork::raise_first_error(long line, const std::string &msg)
     int rank;
   } mine{line, comm->me}, first{0, 0};
   MPI_Allreduce(&mine, &first, 1, MPI_LONG_INT, MPI_MINLOC, world);
+  if (cstats.on) cstats.collective((long) sizeof(mine));
   if (first.value == NO_ERROR) return;
   std::string text = msg;
   int len = (int) text.size();
@@ -944,6 +951,11 @@ void FixPoreNetwork::init()
     error->all(FLERR, "Fix pore/network does not support run_style respa");
   if (force->newton_bond)
     error->all(FLERR, "Fix pore/network requires newton_bond off (use 'newton on off')");
+  // the counts are read off the swaps of CommBrick (comm_stats.h)
+  if (cstats.on && comm->style != Comm::BRICK)
+    error->all(FLERR,
+               "Fix pore/network: comm_stats yes counts the swaps of comm_style brick, this "
+               "run has comm_style tiled");
   // two fixes on one network would each move the same fluid
   for (const auto &f : modify->get_fix_by_style("^pore/network$"))
     if (f != this && static_cast<FixPoreNetwork *>(f)->network_file == network_file)
@@ -1021,9 +1033,12 @@ int FixPoreNetwork::slot_index(int i, int s) const
 void FixPoreNetwork::build_lists()
 {
   const int nlocal = atom->nlocal, nghost = atom->nghost;
+  cstats.site = CommStats::REBUILD;
+  if (cstats.on) cs_rebuilds++;
   // a lost atom would look like a ring atom out of ghost range: say what happened instead
   bigint nme = nlocal, nall = 0;
   MPI_Allreduce(&nme, &nall, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  if (cstats.on) cstats.collective((long) sizeof(bigint));
   if (nall != atom->natoms)
     error->all(FLERR,
                "Fix pore/network: {} atoms were lost (unstable dynamics, or atoms left "
@@ -1117,6 +1132,7 @@ void FixPoreNetwork::build_lists()
   // then the same gradients as at the last update
   if (predictor_active()) {
     comm_mode = COMM_XREF;
+    if (cstats.on) cstats.begin(true, 2);
     comm->forward_comm(this, 2);
     // each visit relative to the first of its ring, as at the update (minimum image: an
     // atom that wrapped around a periodic boundary since keeps its unwrapped reference)
@@ -1171,6 +1187,50 @@ void FixPoreNetwork::sync_all_outputs()
 void FixPoreNetwork::post_run()
 {
   sync_all_outputs();    // commands between runs (write_data, delete_atoms, ...) see them
+  if (cstats.on) report_comm_stats();
+}
+
+/* ----------------------------------------------------------------------
+   comm_stats yes: rank 0 prints every rank's counts of the run (lines starting with
+   "comm_stats", read by fracnet.bench.comm_model; format in docs/fix_pore_network.md)
+------------------------------------------------------------------------- */
+
+void FixPoreNetwork::report_comm_stats()
+{
+  using namespace CommStats;
+  constexpr int NEXTRA = 3;    // owned atoms, ghost atoms, owned pores
+  constexpr int NROW = NSITE * NFIELD + NEXTRA;
+  std::vector<long> mine(NROW), all(comm->me == 0 ? (size_t) NROW * comm->nprocs : 1);
+  cstats.flatten(mine.data());
+  mine[NSITE * NFIELD] = atom->nlocal;
+  mine[NSITE * NFIELD + 1] = atom->nghost;
+  mine[NSITE * NFIELD + 2] = solver->net.n_own;
+  MPI_Gather(mine.data(), NROW, MPI_LONG, all.data(), NROW, MPI_LONG, 0, world);
+  if (comm->me != 0) return;
+  std::string out = fmt::format(
+      "comm_stats run steps {} updates {} cg_iterations {} active_passes {} rebuilds {} ranks "
+      "{} grid {}x{}x{} cutghost {:.6g} {:.6g} box {:.6g} {:.6g} natoms {} wp {} every {} "
+      "ghost_velocity {}\n",
+      update->ntimestep - cs_step0, cs_updates, cs_cg, cs_passes, cs_rebuilds, comm->nprocs,
+      comm->procgrid[0], comm->procgrid[1], comm->procgrid[2], comm->cutghost[0], comm->cutghost[1],
+      domain->xprd, domain->yprd, atom->natoms, wp, fluid_every, comm->ghost_velocity);
+  out += "comm_stats columns rank site forward reverse swaps remote messages bytes fwd_atoms "
+         "rev_atoms recv_messages recv_bytes collectives coll_bytes migrated migrate_bytes\n";
+  constexpr long B = (long) sizeof(double);
+  for (int r = 0; r < comm->nprocs; r++) {
+    const long *row = &all[(size_t) r * NROW];
+    for (int k = 0; k < NSITE; k++) {
+      const Tally t = Counter::unflatten(&row[k * NFIELD]);
+      out += fmt::format("comm_stats row {:4d} {:9s} {:8d} {:8d} {:9d} {:9d} {:9d} {:12d} {:10d} "
+                         "{:10d} {:9d} {:12d} {:8d} {:10d} {:7d} {:10d}\n",
+                         r, SITE_NAMES[k], t.forward, t.reverse, t.swaps, t.remote, t.messages,
+                         t.values * B, t.fwd_atoms, t.rev_atoms, t.recv_messages, t.recv_values * B,
+                         t.collectives, t.coll_bytes, t.migrated, t.migrate_values * B);
+    }
+    out += fmt::format("comm_stats atoms {:4d} nlocal {} nghost {} pores {}\n", r,
+                       row[NSITE * NFIELD], row[NSITE * NFIELD + 1], row[NSITE * NFIELD + 2]);
+  }
+  utils::logmesg(lmp, out);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -1213,6 +1273,10 @@ void FixPoreNetwork::setup(int vflag)
   if (!spring_reported) report_fluid_spring();
   stats_stale = 1;
   post_force(vflag);
+  // comm_stats: the counts of this run start here (the setup's own communication is left out)
+  cstats.reset();
+  cs_step0 = update->ntimestep;
+  cs_updates = cs_rebuilds = cs_cg = cs_passes = 0;
 }
 
 /* ----------------------------------------------------------------------
@@ -1356,6 +1420,7 @@ void FixPoreNetwork::update_channel_states()
 void FixPoreNetwork::geometry()
 {
   update_channel_states();
+  cstats.site = CommStats::GEOMETRY;
   solver->geometry(atom->x, atom->radius);
   epoch++;    // the slots' channel outputs are now those of the previous update
   flow_elapsed = 0.0;
@@ -1420,7 +1485,13 @@ void FixPoreNetwork::fluid_update()
                "implicit or limited, a larger dt, or raise max_substeps",
                max_substeps, limit, sv.dt_c, sv.dt_cm);
   check_update(-1);
+  cstats.site = CommStats::SOLVE;
   last_stats = solver->advance(elapsed, k);
+  if (cstats.on) {
+    cs_updates++;
+    cs_cg += last_stats.cg_iterations;
+    cs_passes += last_stats.active_passes;
+  }
   check_update(update->ntimestep);
   dt_used = last_stats.dt_used;
   flow_elapsed = elapsed;    // mean flow rates: vol / elapsed (sync_outputs)
@@ -1476,9 +1547,11 @@ void FixPoreNetwork::fluid_forces()
     memset(fshear[0], 0, sizeof(double) * 2 * nall);
   }
   kspring.assign(nall, 0.0);
+  cstats.site = CommStats::FORCES;
   solver->forces(ffluid, fshear, kspring.data(), atom->radius);
   for (int i = 0; i < nall; i++) ffluid[i][2] = kspring[i];    // the third column
   comm_mode = COMM_FORCE;
+  if (cstats.on) cstats.begin(false, 5);
   comm->reverse_comm(this, 5);
   for (int i = 0; i < atom->nlocal; i++) {    // applied: pressure + shear
     ffluid[i][0] += fshear[i][0];
@@ -1504,6 +1577,8 @@ void FixPoreNetwork::predictor_forces()
   if (nall) memset(fpred[0], 0, sizeof(double) * 2 * nall);
   solver->predict_forces(atom->x, fpred);
   comm_mode = COMM_PRED;
+  cstats.site = CommStats::PREDICTOR;
+  if (cstats.on) cstats.begin(false, 2);
   comm->reverse_comm(this, 2);
   for (int i = 0; i < atom->nlocal; i++) {
     ffluid[i][0] = fpred[i][0] + fshear[i][0];
@@ -1543,7 +1618,9 @@ void FixPoreNetwork::statistics()
   loc[5] = sv.loc_stored;
   loc[6] = sv.loc_outflow;
   for (int k = 0; k < nps; k++) loc[16 + k] = sv.loc_set_outflow[k];
+  cstats.site = CommStats::OUTPUT;
   MPI_Allreduce(loc.data(), glob.data(), (int) loc.size(), MPI_DOUBLE, MPI_SUM, world);
+  if (cstats.on) cstats.collective((long) (loc.size() * sizeof(double)));
   // the fluid-spring time sqrt(m / k) of the local atoms
   const double *rmass = atom->rmass;
   double tmin = INFINITY;
@@ -1553,6 +1630,7 @@ void FixPoreNetwork::statistics()
   loc_max[1] = -tmin;
   double gmax[2];
   MPI_Allreduce(loc_max, gmax, 2, MPI_DOUBLE, MPI_MAX, world);
+  if (cstats.on) cstats.collective((long) sizeof(loc_max));
   p_max = gmax[0];
   spring_dt = std::isfinite(gmax[1]) ? -gmax[1] : 0.0;
   p_mean = glob[1] > 0 ? glob[0] / glob[1] : 0.0;
@@ -1729,23 +1807,25 @@ int FixPoreNetwork::pack_forward_comm(int n, int *list, double *buf, int pbc_fla
       buf[m++] = xref[list[k]][0] + dx;
       buf[m++] = xref[list[k]][1] + dy;
     }
-    return m;
-  }
-  for (int k = 0; k < n; k++) {
-    const int i = list[k];
-    for (int v = 0; v < comm_nvec; v++) {
-      const double *vec = comm_vecs[v];
-      for (int s = 0; s < wp; s++) {
-        const int idx = slot_index(i, s);
-        buf[m++] = idx >= 0 ? vec[idx] : 0.0;
+  } else {
+    for (int k = 0; k < n; k++) {
+      const int i = list[k];
+      for (int v = 0; v < comm_nvec; v++) {
+        const double *vec = comm_vecs[v];
+        for (int s = 0; s < wp; s++) {
+          const int idx = slot_index(i, s);
+          buf[m++] = idx >= 0 ? vec[idx] : 0.0;
+        }
       }
     }
   }
+  if (cstats.on) cstats.packed(buf, n, m);
   return m;
 }
 
 void FixPoreNetwork::unpack_forward_comm(int n, int first, double *buf)
 {
+  if (cstats.on) cstats.unpacked(buf, n);
   int m = 0;
   if (comm_mode == COMM_XREF) {
     for (int i = first; i < first + n; i++) {
@@ -1773,28 +1853,28 @@ int FixPoreNetwork::pack_reverse_comm(int n, int first, double *buf)
       buf[m++] = fshear[i][0];
       buf[m++] = fshear[i][1];
     }
-    return m;
-  }
-  if (comm_mode == COMM_PRED) {
+  } else if (comm_mode == COMM_PRED) {
     for (int i = first; i < first + n; i++) {
       buf[m++] = fpred[i][0];
       buf[m++] = fpred[i][1];
     }
-    return m;
-  }
-  for (int i = first; i < first + n; i++)
-    for (int v = 0; v < comm_nvec; v++) {
-      const double *vec = comm_vecs[v];
-      for (int s = 0; s < wp; s++) {
-        const int idx = slot_index(i, s);
-        buf[m++] = idx >= 0 ? vec[idx] : 0.0;
+  } else {
+    for (int i = first; i < first + n; i++)
+      for (int v = 0; v < comm_nvec; v++) {
+        const double *vec = comm_vecs[v];
+        for (int s = 0; s < wp; s++) {
+          const int idx = slot_index(i, s);
+          buf[m++] = idx >= 0 ? vec[idx] : 0.0;
+        }
       }
-    }
+  }
+  if (cstats.on) cstats.packed(buf, n, m);
   return m;
 }
 
 void FixPoreNetwork::unpack_reverse_comm(int n, int *list, double *buf)
 {
+  if (cstats.on) cstats.unpacked(buf, n);
   int m = 0;
   if (comm_mode == COMM_FORCE) {
     for (int k = 0; k < n; k++) {
@@ -1883,6 +1963,13 @@ void FixPoreNetwork::set_arrays(int i)
 
 int FixPoreNetwork::pack_exchange(int i, double *buf)
 {
+  const int m = pack_slots(i, buf);
+  if (cstats.on) cstats.migrate(m);    // an atom leaving this rank (CommBrick::exchange)
+  return m;
+}
+
+int FixPoreNetwork::pack_slots(int i, double *buf)
+{
   sync_outputs(i);
   int m = 0;
   for (int k = 0; k < wp * NPF; k++) buf[m++] = pslot[i][k];
@@ -1919,7 +2006,7 @@ int FixPoreNetwork::pack_restart(int i, double *buf)
   buf[m++] = wp;
   buf[m++] = wr;
   buf[m++] = wc;
-  m += pack_exchange(i, &buf[m]);
+  m += pack_slots(i, &buf[m]);
   buf[0] = m;
   return m;
 }

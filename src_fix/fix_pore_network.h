@@ -26,6 +26,7 @@ FixStyle(pore/network,FixPoreNetwork);
 
 #include "fix.h"
 
+#include "comm_stats.h"
 #include "pore_flow_solver.h"
 
 #include <memory>
@@ -192,6 +193,11 @@ class FixPoreNetwork : public Fix {
   double *const *comm_vecs;
   int comm_nvec;
 
+  // comm_stats yes: what the fix adds to the run's communication (comm_stats.h), per run
+  CommStats::Counter cstats;
+  bigint cs_step0;    // step at the start of the counted run
+  long cs_updates, cs_rebuilds, cs_cg, cs_passes;
+
   // bond contract (init)
   int *open_types;
   int single_returns_force;
@@ -237,9 +243,11 @@ class FixPoreNetwork : public Fix {
   void store_pore_state();
   void report_fluid_spring();
   void sync_outputs(int);
+  int pack_slots(int, double *);    // the per-atom state (exchange and restart)
   void list_force_atoms();
   void sync_all_outputs();
   void statistics();
+  void report_comm_stats();
   bool intact_bond(ChannelPlan &, int &) const;
   int slot_index(int i, int s) const;
 };

@@ -98,6 +98,8 @@ def test_system_errors(tmp_path, deck, message):
         ("inject left -1e-6", "inject rate must be >= 0 (m^2/s per metre), got inject left -1e-6"),
         ("inject left 1e999", "keyword inject expects a finite number, got '1e999'"),
         ("forces maybe", "keyword forces expects yes or no, got 'maybe'"),
+        ("comm_stats maybe", "keyword comm_stats expects yes or no, got 'maybe'"),
+        ("comm_stats", "keyword comm_stats is missing a value"),
         ("bond_force fast", "bond_force must be auto or single, got 'fast'"),
         ("bond_force", "keyword bond_force is missing a value"),
         ("single_force fast", "single_force must be auto, fr or f, got 'fast'"),
