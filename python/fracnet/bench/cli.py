@@ -18,7 +18,7 @@ from fracnet.repo import REPO_ROOT, git_commit
 SECTIONS = (
     "fluid_cost", "bond_cost", "parallel", "schemes", "hydraulic", "generation", "case_a",
 )  # fmt: skip
-EXTRA = ("instructions",)  # on request only (--only): slow
+EXTRA = ("instructions", "comm")  # on request only (--only): slow, or counts not times
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -138,6 +138,11 @@ def table(name: str, result: dict) -> str:
                 f"instructions/step, fluid update {r['fluid_update'] / 1e6:.2f} M; every1 "
                 f"{r['every1_ratio']:.3f}x, every10 {r['every10_ratio']:.3f}x (callgrind)"
             )
+    elif name == "comm":
+        from fracnet.bench.comm_model import measured_table, prediction_table
+
+        out.append(measured_table(result["counts"]))
+        out.append(prediction_table(result["predictions"]))
     elif name == "case_a":
         for k, e in result["estimates"].items():
             line = f"{k:20s} {1e3 * e['s_per_step']:.3f} ms/step"

@@ -15,7 +15,9 @@ JSON-ready dict.
 5. ``generation``: specimen and pore-network generation (Python);
 6. ``case_a``: time to solution of the paper's case A (0.28 s simulated), ``--full`` only;
 7. ``instructions`` (on request): the ratios of section 1 in instructions counted by
-   callgrind, which the load of a shared machine does not change.
+   callgrind, which the load of a shared machine does not change;
+8. ``comm`` (on request): what the fix sends at 1, 2 and 4 ranks (``comm_stats yes``) and
+   the parallel-efficiency model at 64-1024 ranks built on it (``fracnet.bench.comm_model``).
 """
 
 from __future__ import annotations
@@ -68,6 +70,8 @@ class Settings:
     hydraulic_steps: int = 1000
     hydraulic_scale: float = 1.0
     hydraulic_instruction_steps: int = 200  # callgrind (0: none)
+    comm_sizes: tuple[int, ...] = (10_000, 40_000)
+    comm_steps: int = 200
 
     @classmethod
     def quick(cls) -> Settings:
@@ -93,6 +97,8 @@ class Settings:
             hydraulic_steps=40,
             hydraulic_scale=0.4,
             hydraulic_instruction_steps=20,
+            comm_sizes=(1500,),
+            comm_steps=40,
         )
 
     def steps_for(self, disks: int) -> int:
@@ -567,3 +573,23 @@ def instructions(runs: Runs) -> dict:
             }
         )
     return {"load_before": load0, "load_after": load_average(), "rows": rows}
+
+
+def comm(runs: Runs) -> dict:
+    """Counts of the fix's communication at 1, 2, 4 ranks and the model's predictions
+    (bench/README.md, "Communication"); counts, not times: nothing here is timed."""
+    from fracnet.bench import comm_model
+
+    s = runs.settings
+    load0 = load_average()
+    counts = comm_model.measure(runs.root, s.comm_sizes, steps=s.comm_steps)
+    w = comm_model.workload_from(counts)
+    m = comm_model.Machine()
+    return {
+        "counts": counts,
+        "workload": dataclasses.asdict(w),
+        "machine": dataclasses.asdict(m),
+        "predictions": comm_model.predictions(w, m),
+        "load_before": load0,
+        "load_after": load_average(),
+    }
