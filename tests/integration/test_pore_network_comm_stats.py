@@ -15,6 +15,7 @@ import pytest
 from pore_network_cases import (
     BOND_STRONG,
     R,
+    last_rows,
     mechanics,
     outputs,
     run_deck,
@@ -123,11 +124,11 @@ def test_counts_are_exact(tmp_path, nprocs):
 @pytest.mark.mpi
 def test_counting_changes_no_result(tmp_path):
     """comm_stats yes and no give the same bits (moving particles, the predictor, two
-    ranks), and the same answer on one rank as on two."""
+    ranks)."""
     block = triangular_block(20, 9, R)
     block.add_set("center", block.nearest_pores(tuple(block.positions.mean(axis=0)), 4))
     out = {}
-    for key, stats, nprocs in (("yes", "yes", 2), ("no", "no", 2), ("one", "yes", 1)):
+    for key, stats, nprocs in (("yes", "yes", 2), ("no", "no", 2)):
         d = tmp_path / key
         d.mkdir()
         data, net = write_case(d, block)
@@ -148,10 +149,7 @@ def test_counting_changes_no_result(tmp_path):
     th_yes, th_no = read_thermo(out["yes"]), read_thermo(out["no"])
     for k in th_yes:
         assert np.array_equal(th_yes[k], th_no[k]), k
-    th_one = read_thermo(out["one"])
-    p = th_one["f_net[4]"]
-    assert p[-1] > 0.0
-    assert np.max(np.abs(th_yes["f_net[4]"] - p)) <= 1e-8 * p.max()
+    assert th_yes["f_net[4]"][-1] > 0.0
     assert parse_comm_stats((out["yes"] / "log.lammps").read_text())[-1].ranks == 2
     assert "comm_stats" not in (out["no"] / "log.lammps").read_text().replace("comm_stats no", "")
 
@@ -166,3 +164,20 @@ def test_tiled_comm_is_refused(tmp_path):
     )
     err = run_failing(tmp_path, deck)
     assert "comm_stats yes counts the swaps of comm_style brick" in err, err
+
+
+@pytest.mark.mpi
+def test_one_and_two_ranks_agree(tmp_path):
+    """The counted runs of test_counts_are_exact: the same pressures on 1 and 2 ranks, to the
+    solver's tolerance (the per-rank preconditioner changes the iterates, not the answer)."""
+    block, data, net = lattice_case(tmp_path)
+    p = {}
+    for n in (1, 2):
+        d = tmp_path / f"np{n}"
+        d.mkdir()
+        for f in (data, net):
+            (d / f).write_bytes((tmp_path / f).read_bytes())
+        run_deck(d, still_deck(data, net), nprocs=n)
+        p[n] = last_rows(d / "pores.dump")[:, 3]
+    assert p[1].max() > 0.0
+    assert np.max(np.abs(p[2] - p[1])) <= 1e-9 * p[1].max()

@@ -33,8 +33,8 @@ UPDATE_SITES = ("geometry", "solve", "forces")  # once per fluid update
 #: forward x, with ``comm_modify vel yes`` also v, omega and quat; reverse f and torque)
 DEM_FORWARD_VALUES = 3 + 3 + 3 + 4
 DEM_REVERSE_VALUES = 3 + 3
-#: allreduces per step of the decks' other fixes (servo/wall)
-DEM_ALLREDUCES_PER_STEP = 2
+#: allreduces per step of the decks' other fixes (fix servo/wall: its wall forces)
+DEM_ALLREDUCES_PER_STEP = 1
 COUNTS = REPO_ROOT / "bench" / "comm_counts.json"
 
 
@@ -129,9 +129,17 @@ def summary(run: CommRun) -> dict:
         msg_per_exchange = solve["messages"] / exchanges if exchanges else 0.0
         send = solve["fwd_atoms"] / solve["forward"] if solve["forward"] else 0.0
         ghosts = solve["rev_atoms"] / solve["reverse"] if solve["reverse"] else 0.0
+        # the same bytes from the solver's structure (fix_values_per_update, run totals): the
+        # first update after the setup's rebuild forwards the fixed-pressure flags as well
+        U, S, C, T, w = run.updates, run.active_passes, run.cg_iterations, run.steps, run.wp
+        fwd_per_atom = w * (2 * U + 1 + 2 * S + C + U)
+        rev_per_atom = w * (3 * U + 2 * S + C) + 5 * U + 2 * (T - U)
+        formula = 8.0 * (send * fwd_per_atom + ghosts * rev_per_atom)
+        measured = upd["bytes"] + pred["bytes"]
         ranks.append(
             {
                 "rank": r,
+                "formula_over_measured": formula / measured if measured else 1.0,
                 "nlocal": run.atoms[r].get("nlocal", 0) if r < len(run.atoms) else 0,
                 "nghost": run.atoms[r].get("nghost", 0) if r < len(run.atoms) else 0,
                 "send_atoms": send,  # atoms in this rank's send lists (one exchange)
@@ -228,11 +236,12 @@ class Workload:
     wp: int  # pore slots per atom (the width of a pore vector)
     c1: float = 1.0  # measured send-list atoms / (density x ghost-shell area)
     k1: float = 2.0  # CG iterations per update on one rank
-    gamma: float = 0.0  # extra CG iterations per update per extra subdomain a crack crosses
+    k_ref: float = 2.0  # CG iterations per update of the t_fix measurement
+    gamma: float = 0.0  # extra CG iterations per update per subdomain boundary a crack crosses
     passes: float = 1.0  # active-set passes per update
     every: int = 10
     t_dem: float = 107e-9  # s per disk-step (gbm/2d DEM, this machine's bench)
-    t_fix: float = 531e-9  # s per disk per fluid update (model mass every 10, k1 iterations)
+    t_fix: float = 531e-9  # s per disk per fluid update (model mass every 10, k_ref iterations)
     t_iter: float = 20e-9  # s per pore per CG iteration (estimate, see bench/README.md)
     pores_per_disk: float = 1.05
 
@@ -251,8 +260,11 @@ def ghost_atoms(w: Workload, side: float, cutoff: float) -> float:
 
 
 def iterations(w: Workload, ranks: int, crack: bool) -> float:
-    """CG iterations per update: k1 on intact rock (measured independent of the ranks); with
-    a crack through the specimen it crosses sqrt(P) subdomains, gamma more per crossing."""
+    """CG iterations per update: k1 as measured on one rank (the per-rank preconditioner
+    costs little while no stiff pore chain crosses a subdomain boundary: measured at 2 and
+    4 ranks); with a crack through the specimen it crosses sqrt(P) - 1 boundaries of the
+    sqrt(P) x sqrt(P) grid, gamma more iterations each (the Krylov space reaches one more
+    subdomain per product: at least one iteration per boundary)."""
     return w.k1 + (w.gamma * (math.sqrt(ranks) - 1.0) if crack else 0.0)
 
 
@@ -271,12 +283,15 @@ def fix_comm_times(w: Workload, m: Machine, disks: float, ranks: int, crack: boo
     return latency, volume, reduce
 
 
+def serial_cost(w: Workload, k: float) -> float:
+    """Compute per disk and fluid update (s) with k CG iterations per update."""
+    return w.every * w.t_dem + w.t_fix + w.pores_per_disk * (k - w.k_ref) * w.t_iter
+
+
 def update_times(w: Workload, m: Machine, disks: float, ranks: int, crack: bool = False):
     """Per rank and per fluid update (``every`` steps): compute, the fix's communication,
     LAMMPS' own communication at the fix's cutoff and at the DEM's (s)."""
-    k = iterations(w, ranks, crack)
-    compute = disks / ranks * (w.every * w.t_dem + w.t_fix)
-    compute += disks / ranks * w.pores_per_disk * (k - w.k1) * w.t_iter
+    compute = disks / ranks * serial_cost(w, iterations(w, ranks, crack))
     if ranks == 1:
         return compute, 0.0, 0.0, 0.0
     side = subdomain(w, disks, ranks)[0]
@@ -297,7 +312,7 @@ def update_times(w: Workload, m: Machine, disks: float, ranks: int, crack: bool 
 def efficiency(w: Workload, m: Machine, disks: float, ranks: int, crack: bool = False) -> dict:
     """Strong-scaling efficiency T1 / (P TP) of the coupled run, and of the DEM alone at its
     own cutoff; the shares of the fix's communication and of LAMMPS' own in TP."""
-    t1 = disks * (w.every * w.t_dem + w.t_fix)
+    t1 = disks * serial_cost(w, w.k1)
     compute, fix, dem_fix_cut, dem_own_cut = update_times(w, m, disks, ranks, crack)
     tp = compute + fix + dem_fix_cut
     dem_alone = disks / ranks * w.every * w.t_dem
@@ -339,6 +354,7 @@ def workload_from(counts: dict, **overrides) -> Workload:
     k1 = runs[1]["cg_per_update"]
     passes = runs[1]["passes_per_update"]
     gamma = counts.get("crack", {}).get("gamma", 0.0)
+    gamma = max(gamma, 1.0)  # at least one iteration per boundary (see iterations())
     w = Workload(
         density=density,
         cutoff=cutoff,
@@ -391,9 +407,12 @@ def _lattice_crack(root: Path, nprocs=(1, 2, 4), every: int = 10, steps: int = 1
             "neighbor 2e-4 bin",
             f"pair_style zero {2.5 * r!r}",
             "pair_coeff * *",
+            "bond_style bpm/rotational",  # bonds at rest: no force, nothing moves
+            "bond_coeff 1 5e10 3.3e10 5e4 5e4 1e7 1e7 1e4 1e4 2e3 2e3 0.1 0.1",
             "fix net all pore/network crack.net inject flaw 1e-5 every "
             f"{every} forces no comm_stats yes",
-            "fix integrate all nve/sphere disc",
+            "fix integrate all nve/bpm/sphere disc",
+            "fix plane all enforce2d",
             "timestep 1e-7",
             f"thermo {steps}",
             f"run {steps}",
@@ -427,10 +446,11 @@ def _lattice_crack(root: Path, nprocs=(1, 2, 4), every: int = 10, steps: int = 1
     }
 
 
-def _specimens(root: Path, sizes, kgd: bool):
+def _specimens(root: Path, sizes, kgd=()):
     """(name, BenchSpecimen, params, injection rate) of the measured specimens: the bench's
-    squares (the first seed whose specimen is one bonded body) and, with ``kgd``, the
-    hydraulic section's 20 x 20 cm KGD specimen."""
+    squares (the first seed whose specimen is one bonded body) and the hydraulic section's
+    20 x 20 cm KGD specimen (one horizontal 2 cm flaw at the centre) scaled by each factor
+    of ``kgd`` (sides and flaw position; the flaw keeps its size)."""
     from fracnet.bench import cases
     from fracnet.bench.generation import bench_params
     from fracnet.errors import GenerationError
@@ -446,11 +466,21 @@ def _specimens(root: Path, sizes, kgd: bool):
                 continue
             out.append((name, spec, params, cases.CASE_RATE))
             break
-    if kgd:
+    for scale in kgd:
         from fracnet.specimen.params import load_params
 
         params = load_params(REPO_ROOT / "inputs" / "lab" / "kgd_specimen.toml")
-        out.append(("kgd_x1", cases.specimen(root / "specimens", "kgd_x1", params), params, 4e-6))
+        params = dataclasses.replace(
+            params,
+            width=params.width * scale,
+            height=params.height * scale,
+            flaws=tuple(
+                dataclasses.replace(f, centre=tuple(c * scale for c in f.centre))
+                for f in params.flaws
+            ),
+        )
+        name = f"kgd_x{scale:g}"
+        out.append((name, cases.specimen(root / "specimens", name, params), params, 4e-6))
     return out
 
 
@@ -461,7 +491,7 @@ def measure(
     steps: int = 200,
     every: int = 10,
     crack: bool = True,
-    kgd: bool = False,
+    kgd=(),
 ) -> dict:
     """comm_stats of the bench specimens at 1, 2 and 4 ranks (4 oversubscribe a 2-core
     machine: counts, not times), and the lattice crack's iterations."""
@@ -563,7 +593,13 @@ def main(argv: list[str] | None = None) -> int:
     me.add_argument("--runs", type=Path, default=REPO_ROOT / "bench" / "runs")
     me.add_argument("-o", "--out", type=Path, default=COUNTS)
     me.add_argument("--no-crack", action="store_true", help="skip the lattice crack")
-    me.add_argument("--kgd", action="store_true", help="also the KGD specimen (6000 disks)")
+    me.add_argument(
+        "--kgd",
+        type=float,
+        nargs="*",
+        default=[],
+        help="also the KGD specimen (6000 disks) scaled by these factors (2.5: 38 000)",
+    )
     pr = sub.add_parser("predict", help="the model's tables from the measured counts")
     pr.add_argument("--counts", type=Path, default=COUNTS)
     pr.add_argument("--alpha", type=float, default=Machine.alpha, help="s per message")
@@ -572,7 +608,11 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.command == "measure":
         counts = measure(
-            args.runs, tuple(args.sizes), steps=args.steps, crack=not args.no_crack, kgd=args.kgd
+            args.runs,
+            tuple(args.sizes),
+            steps=args.steps,
+            crack=not args.no_crack,
+            kgd=tuple(args.kgd),
         )
         args.out.write_text(json.dumps(counts, indent=1) + "\n")
         print(measured_table(counts))

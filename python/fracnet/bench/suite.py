@@ -70,7 +70,8 @@ class Settings:
     hydraulic_steps: int = 1000
     hydraulic_scale: float = 1.0
     hydraulic_instruction_steps: int = 200  # callgrind (0: none)
-    comm_sizes: tuple[int, ...] = (10_000, 40_000)
+    comm_sizes: tuple[int, ...] = (10_000,)  # bench squares (40 000: no seed gives one body)
+    comm_kgd: tuple[float, ...] = (1.0, 2.5)  # the KGD specimen scaled: 6 000 and 38 000 disks
     comm_steps: int = 200
 
     @classmethod
@@ -98,6 +99,7 @@ class Settings:
             hydraulic_scale=0.4,
             hydraulic_instruction_steps=20,
             comm_sizes=(1500,),
+            comm_kgd=(),
             comm_steps=40,
         )
 
@@ -582,7 +584,7 @@ def comm(runs: Runs) -> dict:
 
     s = runs.settings
     load0 = load_average()
-    counts = comm_model.measure(runs.root, s.comm_sizes, steps=s.comm_steps)
+    counts = comm_model.measure(runs.root, s.comm_sizes, steps=s.comm_steps, kgd=s.comm_kgd)
     w = comm_model.workload_from(counts)
     m = comm_model.Machine()
     return {
