@@ -106,7 +106,7 @@ def test_update_times_by_hand():
     expect += 8 * atoms * (2 * (6 + 4 * a + 2 * k) + 5 + 18) / 1e9
     expect += (2 + 2 * a + 2 * k + 1) * 2 * (2e-6 + 24 / 1e9)
     assert fix == pytest.approx(expect)
-    dem = 10 * (8 * 1e-6 + 8 * atoms * 19 / 1e9 + 2 * 2 * (2e-6 + 8 / 1e9))
+    dem = 10 * (8 * 1e-6 + 8 * atoms * 19 / 1e9 + 1 * 2 * (2e-6 + 8 / 1e9))  # servo/wall: 1
     assert dem_fix == pytest.approx(dem)
     assert dem_own < dem_fix  # the DEM's own cutoff holds fewer ghosts
     assert cm.update_times(W, M, disks, 1)[1:] == (0.0, 0.0, 0.0)

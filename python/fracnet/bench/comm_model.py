@@ -328,6 +328,7 @@ def efficiency(w: Workload, m: Machine, disks: float, ranks: int, crack: bool = 
         "owned_atoms": disks / ranks,
         "cg_iterations": iterations(w, ranks, crack),
         "efficiency": t1 / (ranks * tp),
+        "efficiency_comm": compute / tp,  # communication alone (iterations as on P ranks)
         "efficiency_dem_alone": dem_alone / (dem_alone + dem_own_cut),
         "fix_comm_share": fix / tp,
         "dem_comm_share": dem_fix_cut / tp,
@@ -567,8 +568,8 @@ def measured_table(counts: dict) -> str:
 def prediction_table(rows: list[dict]) -> str:
     lines = [
         "| disks | ranks | subdomain (disks across) | send atoms / owned | CG it. "
-        "| efficiency | DEM alone | fix comm share | fix: latency / bytes / allreduce (us) "
-        "| LAMMPS comm share | LAMMPS comm x |",
+        "| efficiency (comm only) | DEM alone | fix comm share "
+        "| fix: latency / bytes / allreduce (us per update) | LAMMPS comm share | LAMMPS comm x |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
@@ -576,7 +577,8 @@ def prediction_table(rows: list[dict]) -> str:
             f"| {r['disks']:.0e} | {r['ranks']} | {r['side_disks']:.0f} "
             f"| {r['send_atoms'] / r['owned_atoms']:.2f} "
             f"| {r['cg_iterations']:.1f}{' (crack)' if r['crack'] else ''} "
-            f"| {r['efficiency']:.3f} | {r['efficiency_dem_alone']:.3f} "
+            f"| {r['efficiency']:.3f} ({r['efficiency_comm']:.3f}) "
+            f"| {r['efficiency_dem_alone']:.3f} "
             f"| {r['fix_comm_share']:.3f} | {' / '.join(f'{t:.0f}' for t in r['fix_us'])} "
             f"| {r['dem_comm_share']:.3f} "
             f"| {r['dem_comm_growth']:.2f} |"
