@@ -101,6 +101,7 @@ def test_one_and_two_ranks_agree(serial_run, tmp_path, monkeypatch):
         envelope = np.abs(pu[:, 3] - p1[:, 3]).max()
         assert 0 < envelope < 0.05 * np.abs(p1[:, 3]).max()  # the yardstick is round-off's
         assert np.abs(p2[:, 3] - p1[:, 3]).max() <= 3 * envelope
+        assert np.abs(p2[:, 3] - p1[:, 3]).max() <= 2e-2 * np.abs(p1[:, 3]).max()  # measured 1e-2
     t1, t2 = _thermo(serial_run), _thermo(two)
     early = t1["Step"] <= half
     np.testing.assert_array_equal(t1["c_breaks[1]"][early], t2["c_breaks[1]"][early])
@@ -215,3 +216,28 @@ def test_failed_setup_stops_the_deck_with_a_clear_error(serial_run, tmp_path):
     assert "material: file" in proc.stderr + proc.stdout  # the set-up's own message
     assert not (bad / "case.in").exists()
     assert lammps_error(proc) is not None
+
+
+def test_resume_with_another_step_is_refused(serial_run, tmp_path):
+    """The deck derives its step counts from the command's variables and takes the step from
+    the restart file: a resume with another step would end at another time, so it stops."""
+    import shutil
+
+    part = tmp_path / "other_dt"
+    shutil.copytree(serial_run, part)
+    with pytest.raises(RuntimeError, match="the restart file runs at dt = 5e-08 s"):
+        run_case(part, resume=1, dt=6e-8)
+
+
+def test_the_papers_fluid_model_runs_through_the_deck(serial_run, tmp_path):
+    """`-var fluid_model paper` (Eq. 12, the limited scheme, Table 2's crack law): the only
+    path that uses case.in's fluid_scheme with its ${fluid_dt}."""
+    paper = tmp_path / "paper"
+    paper.mkdir()
+    run_case(paper, fluid_model="paper", t_end=T_END / 4, dump_dt=T_END / 4, restart_dt=T_END)
+    log = (paper / "log.lammps").read_text()
+    fix = [ln for ln in log.splitlines() if ln.startswith("fix") and "pore/network" in ln][-1]
+    assert "model paper" in fix and "scheme limited 0.5" in fix and "dt 1e-7" in fix
+    assert "crack 0.000125 0.2" in fix and "expansion 1.2" in fix
+    th = _thermo(paper)
+    assert th["f_net[1]"][-1] == pytest.approx(2 * 2e-3 * T_END / 4, rel=1e-9)

@@ -130,7 +130,25 @@ def test_paper_fluid_model_keeps_the_published_scheme(tmp_path):
 def test_bad_setup_requests(tmp_path, kwargs, message):
     with pytest.raises(ValueError, match=message):
         setup_case("A", tmp_path / "bad", size=0.05, flaw_scale=0.4, plots=False, **kwargs)
-    assert not (tmp_path / "bad" / "case.in").exists()
+
+
+def test_a_failed_setup_leaves_no_case_in_behind(tmp_path):
+    """`fracnet case setup` removes the files of an earlier request when a new one fails,
+    so the deck cannot run on them (it stops: case.in missing)."""
+    import argparse
+
+    from fracnet.cases.cli import add_arguments, main
+
+    out = tmp_path / "run"
+    setup_case("A", out, size=0.05, flaw_scale=0.4, plots=False)
+    assert (out / "case.in").is_file() and (out / "case.json").is_file()
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    words = ["setup", "A", "-o", str(out), "--size", "0.05", "--flaw-scale", "0.4"]
+    args = parser.parse_args([*words, "--no-plots", "--density-scale", "0"])
+    with pytest.raises(ValueError, match="density_scale: must be a finite number > 0"):
+        main(args)
+    assert not (out / "case.in").exists() and not (out / "case.json").exists()
 
 
 def test_ensemble_runs_and_their_states(tmp_path):
@@ -139,8 +157,10 @@ def test_ensemble_runs_and_their_states(tmp_path):
     runs = runs_requested(["A", "B"], (0, 1), (0, 2))
     assert len(runs) == 8 and runs[0] == CaseRun("A", 0, 0) and runs[-1] == CaseRun("B", 1, 2)
     assert [r.name for r in runs[:4]] == ["case_A", "case_B", "case_A1", "case_B1"]
-    with pytest.raises(ValueError, match="seeds: need non-negative integers"):
+    with pytest.raises(ValueError, match="seeds: need non-negative integers, got -1"):
         runs_requested(["A"], (0,), (-1,))
+    with pytest.raises(ValueError, match=r"specimens: given twice in \[0, 0\]"):
+        runs_requested(["A"], (0, 0), (0,))
     run, d = CaseRun("A", 1, 2), tmp_path / "case_A1_s2"
     req = _request(run, 1, {"t_end": 0.01})
     assert run_state(d, req) == "fresh"
@@ -157,7 +177,17 @@ def test_ensemble_runs_and_their_states(tmp_path):
         f"{CHECK_MAGIC} {CHECK_VERSION}\nfile restart.100\nstep 100\nbytes 1\n"
         f"crc32 {zlib.crc32(b'x'):08x}\n"
     )
+    assert run_state(d, req) == "fresh"  # no record of the request it was launched with
+    from fracnet.cases.runner import RUN_REQUEST
+    from fracnet.cases.setup import SETUP_VERSION
+
+    (d / RUN_REQUEST).write_text(json.dumps(req))
+    assert run_state(d, req) == "fresh"  # case.json of another set-up version
+    (d / "case.json").write_text(json.dumps({"request": {"version": SETUP_VERSION}}))
     assert run_state(d, req) == "resume"
+    longer = _request(run, 1, {"t_end": 0.05})
+    assert run_state(d, longer) == "resume"  # extending a killed run is allowed
+    assert run_state(d, _request(run, 1, {"t_end": 0.01, "Q": 1e-5})) == "fresh"
     (d / RUN_INFO).write_text(json.dumps({**req, "wall_seconds": 1.0}))
     assert run_state(d, req) == "done"
     assert run_state(d, _request(run, 1, {"t_end": 0.02})) == "fresh"  # another request

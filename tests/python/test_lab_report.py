@@ -218,3 +218,17 @@ def test_resume_keeps_the_recorded_runs_and_a_fresh_start_removes_them(tmp_path,
     assert (out / "runs" / "job.json").is_file() and seen == [out]
     assert validate.main(args) == 0
     assert not (out / "runs").exists() and (out / "validation.json").is_file()
+
+
+def test_resume_refuses_a_work_directory_of_the_other_plan(tmp_path, monkeypatch):
+    """QUICK and full write their specimens under the same names: a full validation must
+    not resume on QUICK specimens."""
+    import fracnet.lab.report as report
+    from fracnet.lab import validate
+
+    monkeypatch.setattr(validate.Validation, "run", lambda self: None)
+    monkeypatch.setattr(report, "write_report", lambda *a, **k: None)
+    out = tmp_path / "out"
+    assert validate.main(["--quick", "--out", str(out), "--report", str(tmp_path / "r.md")]) == 0
+    with pytest.raises(ValueError, match="--resume: .* holds a quick validation, this is full"):
+        validate.main(["--resume", "--out", str(out), "--report", str(tmp_path / "r.md")])

@@ -16,7 +16,9 @@ import shutil
 from pathlib import Path
 
 #: What a fresh (non-resumed) run removes from its directory before it starts.
-OUTPUT_GLOBS = ("dump.*", "restart/restart.*", "restart/resume.in", "log.lammps")
+OUTPUT_GLOBS = (
+    "dump.*", "restart/restart.*", "restart/resume.in", "log.lammps", "run_info.json",
+)  # fmt: skip
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

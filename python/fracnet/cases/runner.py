@@ -25,6 +25,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -41,6 +42,10 @@ QUICK_VARIABLES = {"t_end": QUICK_T_END, "dump_dt": 2e-3, "restart_dt": 1e-2}
 SPECIMENS = (0, 1, 2)
 SEEDS = (0, 1, 2)
 RUN_INFO = "run_info.json"
+#: The request a run was launched with (what a resume must match).
+RUN_REQUEST = "run_request.json"
+#: Deck variables the runner sets itself (``--var`` may not override them).
+RESERVED = ("specimen", "seed", "run_dir", "resume")
 
 
 @dataclass(frozen=True)
@@ -60,9 +65,15 @@ def runs_requested(
     cases: list[str], specimens: tuple[int, ...] = (0,), seeds: tuple[int, ...] = (0,)
 ) -> list[CaseRun]:
     """The runs of an ensemble, seed-major so that a cut campaign covers every case."""
+    for name, values in (("cases", cases), ("specimens", specimens), ("seeds", seeds)):
+        if not values:
+            raise ValueError(f"{name}: need at least one, got none")
+        if len(set(values)) != len(values):  # two lmp in one run directory at once
+            raise ValueError(f"{name}: given twice in {list(values)!r}")
     for name, values in (("specimens", specimens), ("seeds", seeds)):
-        if not values or any(isinstance(v, bool) or int(v) != v or v < 0 for v in values):
-            raise ValueError(f"{name}: need non-negative integers, got {values!r}")
+        bad = [v for v in values if isinstance(v, bool) or int(v) != v or v < 0]
+        if bad:
+            raise ValueError(f"{name}: need non-negative integers, got {bad[0]!r}")
     return [CaseRun(c, sp, se) for se in seeds for sp in specimens for c in cases]
 
 
@@ -71,21 +82,38 @@ def _request(run: CaseRun, nprocs: int, variables: dict) -> dict:
     return {"case": run.case, "variables": {k: str(v) for k, v in var.items()}}
 
 
+def _read_json(path: Path) -> dict:
+    try:
+        return json.loads(path.read_text()) if path.is_file() else {}
+    except (json.JSONDecodeError, UnicodeDecodeError):
+        return {}
+
+
+def _same_request(a: dict, b: dict, ignore: tuple[str, ...] = ()) -> bool:
+    def strip(r: dict) -> dict:
+        return {k: v for k, v in r.get("variables", {}).items() if k not in ignore}
+
+    return a.get("case") == b.get("case") and strip(a) == strip(b)
+
+
 def run_state(run_dir: Path, request: dict) -> str:
-    """``"done"`` (finished with the same request), ``"resume"`` (killed: a restart file that
-    passes its check, no record) or ``"fresh"``."""
+    """``"done"`` (``run_info.json`` records the same request), ``"resume"`` (killed: the
+    request it was launched with, ``run_request.json``, is this one up to ``t_end`` -- a run
+    may be extended -- its set-up is of this version, and a restart file passes its check)
+    or ``"fresh"``."""
+    from fracnet.cases.restart import restart_files, verify_restart
+    from fracnet.cases.setup import SETUP_VERSION
+
     info = run_dir / RUN_INFO
     if info.is_file():
-        try:
-            rec = json.loads(info.read_text())
-        except json.JSONDecodeError:
-            rec = {}
-        same = rec.get("case") == request["case"] and rec.get("variables") == request["variables"]
-        return "done" if same else "fresh"
-    from fracnet.cases.restart import restart_files, verify_restart
-
-    if (run_dir / "case.json").is_file() and any(
-        verify_restart(path) is None for _, path in restart_files(run_dir / "restart")
+        return "done" if _same_request(_read_json(info), request) else "fresh"
+    launched = _read_json(run_dir / RUN_REQUEST)
+    version = _read_json(run_dir / "case.json").get("request", {}).get("version")
+    if (
+        launched
+        and _same_request(launched, request, ignore=("t_end",))
+        and version == SETUP_VERSION
+        and any(verify_restart(path) is None for _, path in restart_files(run_dir / "restart"))
     ):
         return "resume"
     return "fresh"
@@ -104,6 +132,11 @@ def run_one(run: CaseRun, run_dir: Path, nprocs: int, variables: dict) -> float:
     state = run_state(run_dir, request)
     if state == "resume":
         var["resume"] = 1
+    # a stale record or analysis must not outlive the run that starts now
+    (run_dir / RUN_INFO).unlink(missing_ok=True)
+    if (run_dir / "analysis").is_dir():
+        shutil.rmtree(run_dir / "analysis")
+    (run_dir / RUN_REQUEST).write_text(json.dumps(request, indent=1) + "\n")
     t0 = time.perf_counter()
     # the deck's t_end (inputs/case_common.in) is the paper's when not given
     progress = default_progress(run.name, float(var.get("t_end", CASE_T_END)))
@@ -149,9 +182,11 @@ def run_cases(args: argparse.Namespace) -> int:
         check_case(c)
     if args.np < 1:
         raise ValueError(f"np: must be >= 1, got {args.np}")
+    if args.jobs is not None and args.jobs < 1:
+        raise ValueError(f"jobs: must be >= 1, got {args.jobs}")
+    if args.seeds is not None and args.seeds < 1:
+        raise ValueError(f"seeds: must be >= 1, got {args.seeds}")
     jobs = args.jobs or max(1, (os.cpu_count() or 1) // args.np)
-    if jobs < 1:
-        raise ValueError(f"jobs: must be >= 1, got {jobs}")
     out = Path(args.out or (REPO_ROOT / "out" / ("cases-quick" if args.quick else "cases")))
     variables: dict = dict(QUICK_VARIABLES) if args.quick else {}
     if args.t_end is not None:
@@ -159,20 +194,23 @@ def run_cases(args: argparse.Namespace) -> int:
     if args.material is not None:
         variables["material"] = Path(args.material).resolve()
     for name, value in args.var:
+        if name in RESERVED:
+            raise ValueError(f"--var {name}: set by the runner (use --specimens/--seeds/--out)")
         variables[name] = value
     specimens = tuple(args.specimens) if args.specimens else ((0,) if args.quick else SPECIMENS)
     seeds = tuple(range(args.seeds)) if args.seeds is not None else ((0,) if args.quick else SEEDS)
     runs = runs_requested(args.cases, specimens, seeds)
     run_dirs = [out / r.name for r in runs]
     t_start = time.perf_counter()
-    finished = 0
+    finished = skipped = 0
 
     def one(k: int) -> None:
-        nonlocal finished
+        nonlocal finished, skipped
         run, run_dir = runs[k], run_dirs[k]
         state = run_state(run_dir, _request(run, args.np, variables))
         if args.no_run or state == "done":
             note = "finished before" if state == "done" else "not run (--no-run)"
+            skipped += 1  # costs no time: not counted in the rate below
         else:
             print(f"fracnet case run: {run.name} on {args.np} rank(s) ({state}) ...", flush=True)
             note = f"LAMMPS {run_one(run, run_dir, args.np, variables):.0f} s"
@@ -180,10 +218,12 @@ def run_cases(args: argparse.Namespace) -> int:
             note += f", analysis {analyse(run_dir, args.np):.0f} s"
         finished += 1
         elapsed = time.perf_counter() - t_start
-        left = elapsed / finished * (len(runs) - finished)
+        ran = finished - skipped
+        left = elapsed / ran * (len(runs) - finished) if ran else float("nan")
         print(
             f"fracnet case run: {run.name} {note} [{finished}/{len(runs)}; elapsed "
-            f"{elapsed / 60:.1f} min, about {left / 60:.0f} min to go]",
+            f"{elapsed / 60:.1f} min, "
+            + (f"about {left / 60:.0f} min to go]" if left == left else "time to go unknown]"),
             flush=True,
         )
 
@@ -192,17 +232,34 @@ def run_cases(args: argparse.Namespace) -> int:
         f"{list(specimens)} x seeds {list(seeds)}), {jobs} at a time x {args.np} rank(s) -> {out}",
         flush=True,
     )
-    with ThreadPoolExecutor(max_workers=jobs) as pool:
-        for future in [pool.submit(one, k) for k in range(len(runs))]:
-            future.result()
+    failed: list[str] = []
+    pool = ThreadPoolExecutor(max_workers=jobs)
+    try:
+        futures = {pool.submit(one, k): runs[k].name for k in range(len(runs))}
+        for future in futures:
+            try:
+                future.result()
+            except Exception as exc:  # one failed run: report it, keep the others
+                failed.append(f"{futures[future]}: {str(exc).splitlines()[0][:300]}")
+                print(f"fracnet case run: FAILED {failed[-1]}", flush=True)
+    except BaseException:  # Ctrl-C: start no queued run (the running lmp got the signal too)
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown()
     done = [d for d in run_dirs if (d / RUN_INFO).is_file()]
+    if not done:
+        for f in failed:
+            print(f"fracnet case run: FAILED {f}")
+        return 1
     title = "fracnet cases" + (
         f" (QUICK: t_end = {variables.get('t_end', QUICK_T_END):g} s)" if args.quick else ""
     )
     write_summary(done, out, title=title)
     print((out / "summary.md").read_text())
     print(f"fracnet case run: wrote {out}/summary.md and summary.json")
-    from fracnet.cases.report import campaign_report  # the ensemble report (issue 16)
+    from fracnet.cases.report import campaign_report  # the ensemble report, docs/cases.md
 
     campaign_report(out, quick=args.quick, specimens=list(specimens), seeds=list(seeds))
-    return 0
+    for f in failed:
+        print(f"fracnet case run: FAILED {f}")
+    return 1 if failed else 0

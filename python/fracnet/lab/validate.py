@@ -669,6 +669,14 @@ def main(argv: list[str] | None = None) -> int:
     if args.out.exists() and not args.resume:
         shutil.rmtree(args.out)
     args.out.mkdir(parents=True, exist_ok=True)
+    # QUICK and full share the directory names of their specimens: resume only the same plan
+    mode = args.out / "plan.txt"
+    if args.resume and mode.is_file() and mode.read_text().strip() != plan.name:
+        raise ValueError(
+            f"--resume: {args.out} holds a {mode.read_text().strip()} validation, this is "
+            f"{plan.name}: use another --out or run without --resume"
+        )
+    mode.write_text(plan.name + "\n")
     t0 = time.perf_counter()
     v = Validation(plan, args.out, args.np, jobs, stages)
     v.results["machine"] = machine()
