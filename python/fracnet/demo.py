@@ -37,7 +37,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default="demo_out", help="run directory (default: demo_out)")
     parser.add_argument("--np", type=int, default=2, help="MPI ranks (default: 2)")
     parser.add_argument(
-        "--t-end", type=float, default=4e-3, help="injection time (s, default 4e-3)"
+        "--t-end", type=float, default=0.03, help="injection time (s, default 0.03)"
     )
     parser.add_argument(
         "--rate", type=float, default=2e-5, help="injection rate per flaw (m^2/s, default 2e-5)"
