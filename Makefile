@@ -4,11 +4,12 @@
 #                  (editable, built by scikit-build-core in build/; `pip install .` makes a wheel)
 #   make demo      small two-flaw injection case (case A scaled), figures in demo_out/
 #   make test      C++ kernel tests and the Python/LAMMPS test suite
-#   make validate  virtual laboratory + KGD, report in docs/validation.md (QUICK=1: minutes)
+#   make validate  virtual laboratory, report in docs/validation.md (QUICK=1: minutes)
 #   make validate-hydraulics  hydraulic-fracture validation of the fluid model (Sneddon,
 #                  toughness, breakdown, KGD, viscous case, coupling): docs/hydraulics.md
-#   make cases     the paper's cases A, B, C on $(NP) ranks + summary (out/cases/summary.md);
-#                  QUICK=1: injection cut to 0.01 s (out/cases-quick/); ALL=1: + specimens 1, 2
+#   make cases     the cases A, B, C x specimens 0-2 x 3 seeds, $(NP) runs at a time + summary
+#                  (out/cases/summary.md; resumes) + the ensemble report (fracnet case report:
+#                  docs/cases.md, docs/img/cases); QUICK=1: specimen 0, 0.02 s (out/cases-quick/)
 #   make bench     performance tables and bench/results.json (about 10 min; FULL=1: case A
 #                  to the end instead, BENCH_ARGS="--only fluid_cost --reps 5" and so on)
 #   make fuzz      seeded fuzz suite over every input (docs/fuzz.md; SEED=n, report in
@@ -95,22 +96,24 @@ fuzz: install
 bench: install
 	$(PY) -m fracnet.bench $(if $(FULL),--full) $(BENCH_ARGS)
 
-# The virtual laboratory on specimen ensembles, time-step and quasi-static checks,
-# permeability and KGD; writes docs/validation.md and docs/img/validation/ (docs/lab.md).
+# The virtual laboratory on specimen ensembles, time-step and quasi-static checks and
+# permeability; writes docs/validation.md and docs/img/validation/ (docs/lab.md).
 # QUICK=1: small specimens, few seeds, fast rates (minutes).  $(NP) runs at a time, one MPI
-# rank each; VALIDATE_ARGS="--skip kgd" or "--only lab" and so on for a subset.
+# rank each; VALIDATE_ARGS="--skip elastic" or "--only lab" and so on for a subset,
+# VALIDATE_ARGS="--report-only" re-renders the report from validate_out/ (runs nothing);
+# RESUME=1 goes on after an interruption (runs recorded in validate_out/ are reused).
 validate: install
-	$(PY) -m fracnet.lab.validate $(if $(filter 1 yes true,$(QUICK)),--quick) --np 1 --jobs $(NP) $(VALIDATE_ARGS) --out validate_out
+	$(PY) -m fracnet.lab.validate $(if $(filter 1 yes true,$(QUICK)),--quick) $(if $(filter 1 yes true,$(RESUME)),--resume) --np 1 --jobs $(NP) $(VALIDATE_ARGS) --out validate_out
 
 # The hydraulic-fracture campaign (docs/hydraulics.md); finished runs in the work directory
 # are reused, so an interrupted campaign resumes.  QUICK=1: 10 x 10 cm specimens.
 validate-hydraulics: install
 	$(PY) -m fracnet.hydrofrac $(if $(filter 1 yes true,$(QUICK)),--quick --out validate_out/hydraulics-quick --docs validate_out/hydraulics-quick/docs,--out validate_out/hydraulics) --np $(NP)
 
-CASES_FLAGS := $(if $(filter 1 yes true,$(QUICK)),--quick) $(if $(filter 1 yes true,$(ALL)),--all-specimens)
+CASES_FLAGS := $(if $(filter 1 yes true,$(QUICK)),--quick)
 
 cases: install
-	$(PY) -m fracnet.cli case run A B C --np $(NP) $(CASES_FLAGS)
+	$(PY) -m fracnet.cli case run A B C --np 1 --jobs $(NP) $(CASES_FLAGS) $(CASES_ARGS)
 
 clean:
 	rm -rf $(BUILD) python/fracnet/_plugin demo_out validate_out fuzz_out .pytest_cache

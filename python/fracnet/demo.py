@@ -16,7 +16,7 @@ import argparse
 import time
 from pathlib import Path
 
-from fracnet.repo import INPUTS, REPO_ROOT
+from fracnet.repo import DECK_CWD, INPUTS
 
 DECK = INPUTS / "case_A.in"
 
@@ -37,7 +37,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default="demo_out", help="run directory (default: demo_out)")
     parser.add_argument("--np", type=int, default=2, help="MPI ranks (default: 2)")
     parser.add_argument(
-        "--t-end", type=float, default=4e-3, help="injection time (s, default 4e-3)"
+        "--t-end", type=float, default=0.03, help="injection time (s, default 0.03)"
     )
     parser.add_argument(
         "--rate", type=float, default=2e-5, help="injection rate per flaw (m^2/s, default 2e-5)"
@@ -64,7 +64,7 @@ def main(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     progress = default_progress("demo", args.t_end)
     run_lammps(
-        DECK, nprocs=args.np, cwd=REPO_ROOT, variables=variables, log=None, timeout=3600,
+        DECK, nprocs=args.np, cwd=DECK_CWD, variables=variables, log=None, timeout=3600,
         progress=progress,
     )  # fmt: skip
     t_run = time.perf_counter() - t0

@@ -109,3 +109,57 @@ def test_make_specimens_refuses_a_cut_in_place_of_a_parent(tmp_path):
         (d / name).write_text("{}")
     with pytest.raises(ValueError, match="holds a cut specimen"):
         make_specimens("unused.toml", [0], tmp_path / "scb")
+
+
+def test_a_recorded_run_is_reused_only_while_its_inputs_are_unchanged(tmp_path):
+    """What ``validate --resume`` and the calibration rely on: the record of a finished job
+    is returned for the same job and ignored once the settings or the specimen change."""
+    import dataclasses
+
+    from fracnet.lab.ensemble import Job, JobResult, cached, record_job
+    from fracnet.lab.runner import LabSettings
+    from fracnet.materials import load_material
+
+    spec = tmp_path / "spec"
+    spec.mkdir()
+    (spec / "specimen.data").write_text("data 1\n")
+    out = tmp_path / "run"
+    out.mkdir()
+    job = Job("ucs/0", "ucs", spec, out, load_material(), LabSettings(platen=0.05))
+    assert cached(job) is None
+    record_job(job, JobResult("ucs/0", {"strength": 2.0e8}, 12.5, command="lmp", steps=100))
+    hit = cached(job)
+    assert hit is not None and hit.result == {"strength": 2.0e8} and hit.meta["cached"]
+    assert hit.wall_time == 12.5 and hit.steps == 100
+    slower = dataclasses.replace(job, settings=LabSettings(platen=0.025))
+    assert cached(slower) is None  # other settings: run again
+    (spec / "specimen.data").write_text("data 2\n")
+    assert cached(job) is None  # another specimen file: run again
+
+
+def test_run_jobs_prints_a_progress_line_per_finished_run(tmp_path, monkeypatch):
+    """Each finished run: its result, done/total, remaining and elapsed time
+    (fracnet.progress.LoopProgress); a reused recorded run is marked and costs no time."""
+    from fracnet.lab import ensemble
+    from fracnet.lab.runner import LabSettings
+    from fracnet.materials import load_material
+
+    def fake_run_one(job, reuse=True):
+        meta = {"cached": True} if job.key.endswith("s1") else {}
+        return ensemble.JobResult(job.key, {"strength": 150e6}, 12.0, meta=meta)
+
+    monkeypatch.setattr(ensemble, "run_one", fake_run_one)
+    monkeypatch.setattr(ensemble.Job, "weight", lambda self: 1.0)
+    jobs = [
+        ensemble.Job(f"ucs/s{k}", "ucs", tmp_path, tmp_path, load_material(), LabSettings(),
+                     label=f"ucs s{k}")
+        for k in range(2)
+    ]  # fmt: skip
+    lines: list[str] = []
+    results = ensemble.run_jobs(jobs, 1, stage="lab", log=lines.append)
+    assert list(results) == ["ucs/s0", "ucs/s1"]
+    assert len(lines) == 2
+    assert lines[0].startswith("   [lab] 1/2 (50 %) ucs s")
+    assert "strength 150.00 MPa (12 s)" in lines[0] and "elapsed" in lines[0]
+    assert "[recorded run reused]" in "".join(lines)
+    assert lines[1].startswith("   [lab] 2/2 (100 %)") and ", done in " in lines[1]
