@@ -1808,16 +1808,7 @@ int FixPoreNetwork::pack_forward_comm(int n, int *list, double *buf, int pbc_fla
       buf[m++] = xref[list[k]][1] + dy;
     }
   } else {
-    for (int k = 0; k < n; k++) {
-      const int i = list[k];
-      for (int v = 0; v < comm_nvec; v++) {
-        const double *vec = comm_vecs[v];
-        for (int s = 0; s < wp; s++) {
-          const int idx = slot_index(i, s);
-          buf[m++] = idx >= 0 ? vec[idx] : 0.0;
-        }
-      }
-    }
+    for (int k = 0; k < n; k++) m = pack_comm_vectors(list[k], buf, m);
   }
   if (cstats.on) cstats.packed(buf, n, m);
   return m;
@@ -1859,16 +1850,22 @@ int FixPoreNetwork::pack_reverse_comm(int n, int first, double *buf)
       buf[m++] = fpred[i][1];
     }
   } else {
-    for (int i = first; i < first + n; i++)
-      for (int v = 0; v < comm_nvec; v++) {
-        const double *vec = comm_vecs[v];
-        for (int s = 0; s < wp; s++) {
-          const int idx = slot_index(i, s);
-          buf[m++] = idx >= 0 ? vec[idx] : 0.0;
-        }
-      }
+    for (int i = first; i < first + n; i++) m = pack_comm_vectors(i, buf, m);
   }
   if (cstats.on) cstats.packed(buf, n, m);
+  return m;
+}
+
+// the wp slots of atom i of every vector being exchanged (0 for an unused slot)
+int FixPoreNetwork::pack_comm_vectors(int i, double *buf, int m) const
+{
+  for (int v = 0; v < comm_nvec; v++) {
+    const double *vec = comm_vecs[v];
+    for (int s = 0; s < wp; s++) {
+      const int idx = slot_index(i, s);
+      buf[m++] = idx >= 0 ? vec[idx] : 0.0;
+    }
+  }
   return m;
 }
 

@@ -250,6 +250,7 @@ class FixPoreNetwork : public Fix {
   void report_comm_stats();
   bool intact_bond(ChannelPlan &, int &) const;
   int slot_index(int i, int s) const;
+  int pack_comm_vectors(int i, double *buf, int m) const;
 };
 
 }    // namespace LAMMPS_NS

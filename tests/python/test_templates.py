@@ -74,9 +74,8 @@ def _record(name: str) -> dict | None:
     }
 
 
-def test_the_report_renders_every_block_with_every_placeholder_filled(tmp_path, monkeypatch):
-    from fracnet.lab import report
-
+def _spy_blocks(monkeypatch, report) -> set[str]:
+    """Record the template blocks a report module renders (its ``render`` wrapped)."""
     used: set[str] = set()
     real = report.render
 
@@ -85,6 +84,13 @@ def test_the_report_renders_every_block_with_every_placeholder_filled(tmp_path, 
         return real(name, block, values, **kw)
 
     monkeypatch.setattr(report, "render", spy)
+    return used
+
+
+def test_the_report_renders_every_block_with_every_placeholder_filled(tmp_path, monkeypatch):
+    from fracnet.lab import report
+
+    used = _spy_blocks(monkeypatch, report)
     monkeypatch.setattr(report, "_record", _record)
     results = json.loads((DATA / "validation_quick.json").read_text())
     # a run of every stage, with failures, a figure error and the one figure whose file is here
@@ -127,14 +133,7 @@ def test_the_hydraulics_report_renders_every_block_with_every_placeholder_filled
 ):
     from fracnet.hydrofrac import report
 
-    used: set[str] = set()
-    real = report.render
-
-    def spy(name, block, values=None, **kw):
-        used.add(block)
-        return real(name, block, values, **kw)
-
-    monkeypatch.setattr(report, "render", spy)
+    used = _spy_blocks(monkeypatch, report)
     monkeypatch.setattr(report, "_commit", lambda: "abc")
     # the figures are the campaign's arrays (left out of the fixture): say each was drawn
     names = ("coupling", "sneddon", "toughness", "kgd", "viscous")
