@@ -70,8 +70,9 @@ def test_relative_links_exist(page):
     ids=lambda p: str(p.relative_to(ROOT)).replace("/", "."),
 )
 def test_named_doc_pages_exist(source):
-    """A ``docs/name.md`` or ``NAME.md`` mentioned is a file of the repository (a bare name:
-    at the root, in ``docs/`` or beside the file that names it) or a known external page."""
+    """A markdown page a file mentions (under ``docs/`` or a bare upper-case name) is a file
+    of the repository (at the root, in ``docs/`` or beside the file that names it) or a known
+    external page."""
     missing = []
     for name in set(DOC_PATH.findall(source.read_text(errors="replace"))) - EXTERNAL:
         candidates = [ROOT / name, ROOT / "docs" / name, source.parent / name]
@@ -86,8 +87,8 @@ def test_named_doc_pages_exist(source):
     ids=lambda p: str(p.relative_to(ROOT)).replace("/", "."),
 )
 def test_named_repository_paths_exist(source):
-    """A path from the repository root that a file names (``tests/python/test_x.py``,
-    ``inputs/lab/ucs.in``, ...) is a file of the repository."""
+    """A path from the repository root that a file names (a test module, ``inputs/lab/ucs.in``,
+    ...) is a file of the repository."""
     text = source.read_text(errors="replace")
     missing = sorted(n for n in set(REPO_PATH.findall(text)) if not (ROOT / n).is_file())
     assert not missing, f"{source.relative_to(ROOT)} names missing files: {missing}"

@@ -1,9 +1,9 @@
 """docs/hydraulics.md and its figures from the results of a campaign (hydraulics.json).
 
 Every number of the report comes from the campaign's results; nothing is typed by hand.
-The words around the numbers are the template ``python/fracnet/templates/hydraulics.md.tmpl``
-(:mod:`fracnet.templates`); :func:`write_report` computes the formatted values and table
-rows of each section and renders its blocks.
+The words around the numbers are the template ``hydraulics.md.tmpl`` in
+``python/fracnet/templates/`` (:mod:`fracnet.templates`); :func:`write_report` computes the
+formatted values and table rows of each section and renders its blocks.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from fracnet.repo import git_commit
 from fracnet.templates import render
 
 IMG = "img/hydraulics"
-#: The template of the report (python/fracnet/templates/hydraulics.md.tmpl).
+#: The template of the report (hydraulics.md.tmpl in python/fracnet/templates/).
 TEMPLATE = "hydraulics"
 #: Targets of the hydraulics issue.
 TARGETS = {

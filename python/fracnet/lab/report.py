@@ -3,7 +3,7 @@
 Every number comes from the results dictionary of the run (``validation.json``), from the
 run directories it names, from the material files, or from the calibration records
 ``inputs/materials/*_calibrated.json``.  The words around them are the template
-``python/fracnet/templates/validation.md.tmpl`` (:mod:`fracnet.templates`): each section
+``validation.md.tmpl`` in ``python/fracnet/templates/`` (:mod:`fracnet.templates`): each section
 method here computes its formatted values, table rows and verdicts and renders the
 section's blocks; statements that depend on a result (a band met or not, a check passed
 or not) are computed by the verdict functions of this module (tested in
@@ -24,7 +24,7 @@ from fracnet.paper import DERIVED, DIRECT_OVER_BRAZILIAN, PAPER_PFC, TARGETS
 from fracnet.repo import INPUTS
 from fracnet.templates import render
 
-#: The template of the report (python/fracnet/templates/validation.md.tmpl).
+#: The template of the report (validation.md.tmpl in python/fracnet/templates/).
 TEMPLATE = "validation"
 
 MPa, GPa = 1e6, 1e9
