@@ -43,6 +43,15 @@ def progress_settings() -> tuple[bool, float]:
     return bool(_SETTINGS["enabled"]), float(_SETTINGS["every"])
 
 
+def emit_line(label: str, text: str, write: Callable[[str], None] | None = None) -> None:
+    """``[label] text`` to ``write``, or to standard error (flushed: users watch it live)."""
+    line = f"[{label}] {text}"
+    if write is not None:
+        write(line)
+    else:
+        print(line, file=sys.stderr, flush=True)
+
+
 def duration(seconds: float) -> str:
     """``42 s``, ``3.5 min``, ``2.1 h`` (``?`` for a time not known)."""
     if not math.isfinite(seconds):
@@ -189,13 +198,8 @@ class LoopProgress:
     def _emit(self, text: str, now: float) -> None:
         self._last = now
         self._shown_done = self.done
-        if not self.enabled:
-            return
-        line = f"[{self.label}] {text}"
-        if self.write is not None:
-            self.write(line)
-        else:
-            print(line, file=sys.stderr, flush=True)
+        if self.enabled:
+            emit_line(self.label, text, self.write)
 
     def __enter__(self) -> LoopProgress:
         return self

@@ -20,7 +20,7 @@ from queue import Empty, Queue
 from typing import TextIO
 
 from fracnet.lammps_log import ThermoStream, first_error
-from fracnet.progress import duration, progress_settings
+from fracnet.progress import duration, emit_line, progress_settings
 from fracnet.progress import show_progress as show_progress  # the drivers' switch, kept here
 
 #: MPICH busy-polls while a rank waits for a message; with more ranks than free cores (an
@@ -93,11 +93,7 @@ class Progress:
     _shown: bool = field(default=False, repr=False)
 
     def _emit(self, text: str) -> None:
-        line = f"[{self.label}] {text}"
-        if self.write is not None:
-            self.write(line)
-        else:
-            print(line, file=sys.stderr, flush=True)
+        emit_line(self.label, text, self.write)
 
     def start(self) -> None:
         self._start = self._last = self.clock()
