@@ -34,6 +34,18 @@ MPICH_ENV = {
 }
 
 
+def cpu_model() -> str | None:
+    """The CPU model named in ``/proc/cpuinfo`` (``None`` where there is none), for the
+    machine records of runs and reports."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return None
+
+
 def _venv_tool(name: str) -> str:
     """Path of a command installed beside this Python (the venv's bin/), else from PATH."""
     here = Path(sys.executable).parent / name

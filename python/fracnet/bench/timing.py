@@ -206,11 +206,12 @@ def machine() -> dict:
         "os": platform.platform(),
         "python": platform.python_version(),
     }
+    from fracnet.run import cpu_model
+
+    cpu = cpu_model()
+    if cpu is not None:
+        info["cpu"] = cpu
     try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                info["cpu"] = line.split(":", 1)[1].strip()
-                break
         for line in Path("/proc/meminfo").read_text().splitlines():
             if line.startswith("MemTotal"):
                 info["ram_gib"] = round(int(line.split()[1]) / 2**20, 1)

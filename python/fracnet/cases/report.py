@@ -99,14 +99,12 @@ def stat_cell(s: dict[str, Any], factor: float = 1.0, missing: str = "--") -> st
 
 def machine() -> dict[str, Any]:
     """Host name, CPU model and cores of the machine running the report."""
+    from fracnet.run import cpu_model
+
     info: dict[str, Any] = {"node": platform.node(), "cores": os.cpu_count()}
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                info["cpu"] = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    cpu = cpu_model()
+    if cpu is not None:
+        info["cpu"] = cpu
     return info
 
 

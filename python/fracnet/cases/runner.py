@@ -142,8 +142,7 @@ def run_one(run: CaseRun, run_dir: Path, nprocs: int, variables: dict) -> float:
     progress = default_progress(run.name, float(var.get("t_end", CASE_T_END)))
     run_lammps(deck, nprocs=nprocs, cwd=DECK_CWD, variables=var, log=None, progress=progress)
     wall = time.perf_counter() - t0
-    import platform
-
+    from fracnet.cases.report import machine
     from fracnet.repo import git_commit
 
     record = {
@@ -152,7 +151,7 @@ def run_one(run: CaseRun, run_dir: Path, nprocs: int, variables: dict) -> float:
         "wall_seconds": wall,
         "resumed": state == "resume",
         "commit": str(git_commit()),
-        "machine": {"node": platform.node(), "cores": os.cpu_count()},
+        "machine": machine(),
         "finished": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()),
     }
     (run_dir / RUN_INFO).write_text(json.dumps(record, indent=1) + "\n")

@@ -508,14 +508,9 @@ def _moduli(ens: dict) -> dict:
 
 def machine() -> dict:
     """Cores, CPU model, OS, Python, date of this run."""
-    model = platform.processor() or "unknown"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.lower().startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    from fracnet.run import cpu_model
+
+    model = cpu_model() or platform.processor() or "unknown"
     try:
         load = os.getloadavg()
     except OSError:
