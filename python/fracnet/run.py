@@ -20,7 +20,7 @@ from queue import Empty, Queue
 from typing import TextIO
 
 from fracnet.lammps_log import ThermoStream, first_error
-from fracnet.progress import duration, progress_settings
+from fracnet.progress import duration, emit_line, progress_settings
 from fracnet.progress import show_progress as show_progress  # the drivers' switch, kept here
 
 #: MPICH busy-polls while a rank waits for a message; with more ranks than free cores (an
@@ -32,6 +32,18 @@ MPICH_ENV = {
     "MPIR_CVAR_CH4_PROGRESS_THROTTLE": "1",
     "MPIR_CVAR_CH4_PROGRESS_THROTTLE_NO_PROGRESS_COUNT": "16",
 }
+
+
+def cpu_model() -> str | None:
+    """The CPU model named in ``/proc/cpuinfo`` (``None`` where there is none), for the
+    machine records of runs and reports."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return None
 
 
 def _venv_tool(name: str) -> str:
@@ -93,11 +105,7 @@ class Progress:
     _shown: bool = field(default=False, repr=False)
 
     def _emit(self, text: str) -> None:
-        line = f"[{self.label}] {text}"
-        if self.write is not None:
-            self.write(line)
-        else:
-            print(line, file=sys.stderr, flush=True)
+        emit_line(self.label, text, self.write)
 
     def start(self) -> None:
         self._start = self._last = self.clock()
